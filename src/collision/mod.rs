@@ -1,0 +1,70 @@
+//! Binary collision rules (PHYSICS.md §4). One file per rule; each states its
+//! maths in its doc comment and carries its own property tests.
+//!
+//! A rule sees the pair only through [`Particles`]: velocities always, spins only
+//! if the rule declares `HAS_SPIN` (the engine allocates them only then).
+
+pub mod constant;
+
+pub use constant::Constant;
+
+use crate::engine::Particles;
+use crate::geometry::Geometry;
+use crate::geometry::Dim;
+use crate::rng::Stream;
+
+/// What a collision did, for the engine's energy accounting and observables.
+#[derive(Clone, Copy, Debug)]
+pub struct Outcome {
+    /// Change of kinetic energy (translational and rotational, m = 1), in stored units.
+    pub delta_energy: f64,
+    /// The normal restitution coefficient applied in this collision.
+    pub restitution: f64,
+}
+
+/// A collision rule. `collide` is called once per accepted collision with the
+/// impact direction σ̂ (unit vector from i to j) and g·σ̂ > 0, where g = v_i − v_j.
+pub trait CollisionRule<const D: usize>: Clone + Send + Sync
+where
+    Dim<D>: Geometry,
+{
+    /// Whether particles carry spins for this rule.
+    const HAS_SPIN: bool;
+
+    fn collide(
+        &self,
+        particles: &mut Particles<D>,
+        i: usize,
+        j: usize,
+        sigma: &[f64; D],
+        g_normal: f64,
+        rng: &mut Stream,
+    ) -> Outcome;
+}
+
+/// Applies the smooth-sphere impulse of a normal restitution coefficient α:
+/// v_i' = v_i − ((1+α)/2)(g·σ̂)σ̂, v_j' = v_j + ((1+α)/2)(g·σ̂)σ̂, so that the normal
+/// relative velocity becomes −α(g·σ̂) and ΔE = −(1−α²)(g·σ̂)²/4. Shared by every
+/// rule without tangential forces (constant, random, correlated restitution).
+#[inline(always)]
+pub fn smooth_impulse<const D: usize>(
+    particles: &mut Particles<D>,
+    i: usize,
+    j: usize,
+    sigma: &[f64; D],
+    g_normal: f64,
+    alpha: f64,
+) -> Outcome
+where
+    Dim<D>: Geometry,
+{
+    let impulse = 0.5 * (1.0 + alpha) * g_normal;
+    let (mut vi, mut vj) = (particles.velocity[i], particles.velocity[j]);
+    for k in 0..D {
+        vi[k] -= impulse * sigma[k];
+        vj[k] += impulse * sigma[k];
+    }
+    particles.velocity[i] = vi;
+    particles.velocity[j] = vj;
+    Outcome { delta_energy: -0.25 * (1.0 - alpha * alpha) * g_normal * g_normal, restitution: alpha }
+}

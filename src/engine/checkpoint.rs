@@ -1,0 +1,152 @@
+//! The whole state of a replica as plain data: enough to resume it with identical
+//! bits (velocities, spins, clocks, majorant, scale, time, counters and the RNG's
+//! seed, stream and word position), and the digest that identifies it.
+
+use super::{Counters, Engine, Particles};
+use crate::collision::CollisionRule;
+use crate::forcing::Forcing;
+use crate::geometry::{Dim, Geometry, ImpactSampler};
+use crate::rng::Stream;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Checkpoint {
+    pub dimension: usize,
+    pub density: f64,
+    pub time: f64,
+    pub scale: f64,
+    pub g_max: f64,
+    pub pending: Vec<(u32, u32)>,
+    pub counters: Counters,
+    /// Velocity components, particle-major.
+    pub velocity: Vec<f64>,
+    /// Spin components, particle-major (empty for smooth rules).
+    pub spin: Vec<f64>,
+    /// Lazy-update clocks (empty for forcings that need none).
+    pub clock: Vec<f64>,
+    pub rng: Stream,
+}
+
+impl<R, F, const D: usize> Engine<R, F, D>
+where
+    R: CollisionRule<D>,
+    F: Forcing,
+    Dim<D>: Geometry + ImpactSampler<D>,
+{
+    pub fn checkpoint(&self) -> Checkpoint {
+        let p = &self.particles;
+        Checkpoint {
+            dimension: D,
+            density: self.density,
+            time: self.time,
+            scale: self.scale,
+            g_max: self.g_max,
+            pending: self.pending.to_vec(),
+            counters: self.counters,
+            velocity: p.velocity.as_flattened().to_vec(),
+            spin: p.spin.iter().flat_map(|s| <Dim<D> as Geometry>::spin_components(s).to_vec()).collect(),
+            clock: p.clock.clone(),
+            rng: self.rng.clone(),
+        }
+    }
+
+    /// Rebuilds the replica a checkpoint was taken of; `None` if the checkpoint's
+    /// dimension or storage does not match this rule and forcing.
+    pub fn resume(rule: R, forcing: F, c: &Checkpoint) -> Option<Self> {
+        let n = c.velocity.len() / D;
+        let spin_len = <Dim<D> as Geometry>::spin_components(&Default::default()).len();
+        let spins_ok = if R::HAS_SPIN { c.spin.len() == n * spin_len } else { c.spin.is_empty() };
+        let clocks_ok = if F::LAZY { c.clock.len() == n } else { c.clock.is_empty() };
+        let pair_ok = c.pending.len() == super::LOOKAHEAD
+            && c.pending.iter().all(|&(i, j)| (i as usize) < n && (j as usize) < n && i != j);
+        if c.dimension != D || c.velocity.len() != n * D || n < 2 || !spins_ok || !clocks_ok || !pair_ok {
+            return None;
+        }
+        let velocity = c.velocity.chunks_exact(D).map(|x| x.try_into().unwrap()).collect();
+        let mut particles = Particles::new(velocity, false, false);
+        if R::HAS_SPIN {
+            particles.spin = if spin_len == 0 {
+                vec![Default::default(); n]
+            } else {
+                c.spin.chunks_exact(spin_len).map(<Dim<D> as Geometry>::spin_from_components).collect()
+            };
+        }
+        particles.clock = c.clock.clone();
+        Some(Engine {
+            rule,
+            forcing,
+            particles,
+            rng: c.rng.clone(),
+            density: c.density,
+            time: c.time,
+            scale: c.scale,
+            g_max: c.g_max,
+            pending: c.pending.clone().try_into().ok()?,
+            counters: c.counters,
+        })
+    }
+
+    /// 64-bit FNV-1a digest of the replica's whole state (see [`Checkpoint::digest`]).
+    pub fn digest(&self) -> u64 {
+        self.checkpoint().digest()
+    }
+}
+
+impl Checkpoint {
+    /// FNV-1a (64 bit) over the little-endian bytes of every field in a fixed order:
+    /// the same bits give the same digest on every platform.
+    pub fn digest(&self) -> u64 {
+        let mut h = Fnv::new();
+        h.u64(self.dimension as u64);
+        for x in [self.density, self.time, self.scale, self.g_max] {
+            h.f64(x);
+        }
+        let c = &self.counters;
+        for x in [c.candidates, c.collisions, c.majorant_exceedances, c.rescalings] {
+            h.u64(x);
+        }
+        for &(i, j) in &self.pending {
+            h.u64(i as u64);
+            h.u64(j as u64);
+        }
+        h.f64(c.worst_exceedance);
+        h.f64(c.dissipated);
+        for part in [&self.velocity, &self.spin, &self.clock] {
+            h.u64(part.len() as u64);
+            for &x in part.iter() {
+                h.f64(x);
+            }
+        }
+        h.bytes(&self.rng.get_seed());
+        h.u64(self.rng.get_stream());
+        h.bytes(&self.rng.get_word_pos().to_le_bytes());
+        h.0
+    }
+}
+
+/// Fowler–Noll–Vo 1a, 64-bit.
+pub struct Fnv(pub u64);
+
+impl Fnv {
+    pub fn new() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+    pub fn bytes(&mut self, b: &[u8]) {
+        for &x in b {
+            self.0 ^= x as u64;
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    pub fn u64(&mut self, x: u64) {
+        self.bytes(&x.to_le_bytes());
+    }
+    pub fn f64(&mut self, x: f64) {
+        self.u64(x.to_bits());
+    }
+}
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Self::new()
+    }
+}

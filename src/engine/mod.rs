@@ -1,0 +1,359 @@
+//! Event-driven DSMC of the homogeneous Boltzmann equation (PHYSICS.md §3).
+//!
+//! Candidate events arrive at total rate Λ = (N/2)·nσ^(d−1)·β_d·g_max, each a
+//! uniformly chosen pair; σ̂ is drawn from the density ∝ (ĝ·σ̂)⁺ and the candidate is
+//! accepted with probability |g|/g_max (variant (a): the highest acceptance that is
+//! exact). There is no time step: waiting times are exponential.
+//!
+//! The engine is generic over the rule, the forcing and the dimension, and each
+//! combination is compiled into its own loop; it stores only what they use
+//! (see [`Particles`]). It knows nothing of observables: those read it through
+//! [`Engine::snapshot`].
+
+pub mod checkpoint;
+
+pub use checkpoint::Checkpoint;
+
+use crate::collision::CollisionRule;
+use crate::forcing::Forcing;
+use crate::geometry::{dot, Dim, Geometry, ImpactSampler};
+use crate::rng::{self, Stream};
+use serde::{Deserialize, Serialize};
+
+/// Safety factor of the running majorant: after a refresh or an exceedance the
+/// bound is set to this multiple of the largest relative speed it must cover.
+pub const MAJORANT_SAFETY: f64 = 1.1;
+
+/// Free-cooling runs store velocities divided by `scale` and renormalise them to
+/// unit stored temperature when it leaves [1/band, band].
+pub const RESCALE_BAND: f64 = 4.0;
+
+/// How many candidates ahead pairs are drawn (and their memory prefetched).
+pub const LOOKAHEAD: usize = 4;
+
+/// Per-particle storage, one array per concept (structure of arrays). Spins and
+/// update clocks are allocated only for rules and forcings that use them.
+#[derive(Clone, Debug)]
+pub struct Particles<const D: usize>
+where
+    Dim<D>: Geometry,
+{
+    pub velocity: Vec<[f64; D]>,
+    pub spin: Vec<<Dim<D> as Geometry>::Spin>,
+    /// Time of each particle's last lazy update (lazy forcings only).
+    pub clock: Vec<f64>,
+}
+
+impl<const D: usize> Particles<D>
+where
+    Dim<D>: Geometry,
+{
+    pub fn new(velocity: Vec<[f64; D]>, spins: bool, clocks: bool) -> Self {
+        let n = velocity.len();
+        Particles {
+            velocity,
+            spin: if spins { vec![Default::default(); n] } else { Vec::new() },
+            clock: if clocks { vec![0.0; n] } else { Vec::new() },
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.velocity.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.velocity.is_empty()
+    }
+
+    /// Bytes of particle storage per particle.
+    pub fn bytes_per_particle(&self) -> usize {
+        let per = std::mem::size_of::<[f64; D]>();
+        let spin = std::mem::size_of::<<Dim<D> as Geometry>::Spin>();
+        per + if self.spin.is_empty() { 0 } else { spin } + if self.clock.is_empty() { 0 } else { 8 }
+    }
+}
+
+/// Running totals of a replica. Energies are physical (unscaled), per whole system.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct Counters {
+    /// Candidate events drawn.
+    pub candidates: u64,
+    /// Accepted collisions.
+    pub collisions: u64,
+    /// Candidates whose |g| exceeded the running majorant (each a small bias).
+    pub majorant_exceedances: u64,
+    /// Largest |g|/g_max seen in an exceedance (0 if none).
+    pub worst_exceedance: f64,
+    /// Renormalisations of stored velocities (scale-free runs).
+    pub rescalings: u64,
+    /// Total kinetic energy lost in collisions, in physical units.
+    pub dissipated: f64,
+}
+
+/// Physical parameters of a run that the engine needs beyond rule and forcing.
+#[derive(Clone, Copy, Debug)]
+pub struct EngineConfig {
+    pub particles: usize,
+    /// nσ^(d−1): sets the time unit.
+    pub density: f64,
+    /// Temperature T = ⟨|v|²⟩/d of the initial Maxwellian.
+    pub initial_temperature: f64,
+}
+
+/// One replica: its particles, its own random stream and its clocks.
+#[derive(Clone, Debug)]
+pub struct Engine<R, F, const D: usize>
+where
+    Dim<D>: Geometry,
+{
+    rule: R,
+    forcing: F,
+    particles: Particles<D>,
+    rng: Stream,
+    density: f64,
+    /// Physical time.
+    time: f64,
+    /// Physical velocity = scale × stored velocity (always 1 unless F::SCALE_FREE).
+    scale: f64,
+    /// Running majorant of the stored relative speed |g|.
+    g_max: f64,
+    /// The pairs of the next `LOOKAHEAD` candidates, drawn ahead so that their memory
+    /// is fetched while earlier candidates are processed (a ring starting at
+    /// `counters.candidates % LOOKAHEAD`).
+    pending: [(u32, u32); LOOKAHEAD],
+    counters: Counters,
+}
+
+/// What observables may read of an engine: velocities brought up to the present,
+/// and its clocks and counters.
+pub struct Snapshot<'a, const D: usize> {
+    /// Stored velocities; physical velocity = `scale` × stored.
+    pub velocity: &'a [[f64; D]],
+    pub scale: f64,
+    pub time: f64,
+    pub counters: Counters,
+}
+
+impl<R, F, const D: usize> Engine<R, F, D>
+where
+    R: CollisionRule<D>,
+    F: Forcing,
+    Dim<D>: Geometry + ImpactSampler<D>,
+{
+    /// A replica started from a Maxwellian at `initial_temperature`, with zero total
+    /// momentum, drawn from `rng`.
+    pub fn new(rule: R, forcing: F, config: EngineConfig, mut rng: Stream) -> Self {
+        assert!(config.particles >= 2 && config.particles <= u32::MAX as usize);
+        let sd = config.initial_temperature.sqrt();
+        let mut velocity: Vec<[f64; D]> = (0..config.particles)
+            .map(|_| {
+                let mut v = [0.0; D];
+                for x in v.iter_mut() {
+                    *x = sd * rng::normal(&mut rng);
+                }
+                v
+            })
+            .collect();
+        let mean = mean_velocity(&velocity);
+        for v in velocity.iter_mut() {
+            for k in 0..D {
+                v[k] -= mean[k];
+            }
+        }
+        let particles = Particles::new(velocity, R::HAS_SPIN, F::LAZY);
+        let mut pending = [(0, 0); LOOKAHEAD];
+        for p in pending.iter_mut() {
+            let (i, j) = rng::distinct_pair(&mut rng, config.particles as u32);
+            *p = (i as u32, j as u32);
+        }
+        let mut engine = Engine {
+            rule,
+            forcing,
+            particles,
+            rng,
+            density: config.density,
+            time: 0.0,
+            scale: 1.0,
+            g_max: 0.0,
+            pending,
+            counters: Counters::default(),
+        };
+        engine.refresh_majorant();
+        engine
+    }
+
+    pub fn counters(&self) -> Counters {
+        self.counters
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    pub fn particle_count(&self) -> usize {
+        self.particles.len()
+    }
+
+    pub fn bytes_per_particle(&self) -> usize {
+        self.particles.bytes_per_particle()
+    }
+
+    /// Runs until `target` accepted collisions in total. No allocation.
+    pub fn run_collisions(&mut self, target: u64) {
+        let n = self.particles.len();
+        let rate_per_gmax = 0.5 * n as f64 * self.density * <Dim<D> as Geometry>::BETA * self.scale;
+        let Engine { rule, forcing, particles, rng, time, g_max, pending, counters, .. } = self;
+        let mut t = *time;
+        let mut bound = *g_max;
+        let mut bound2 = bound * bound;
+        let mut mean_wait = 1.0 / (rate_per_gmax * bound);
+        let mut candidates = counters.candidates;
+        let mut collisions = counters.collisions;
+        let mut dissipated = 0.0;
+        while collisions < target {
+            let slot = &mut pending[candidates as usize % LOOKAHEAD];
+            let (i, j) = (slot.0 as usize, slot.1 as usize);
+            let (a, b) = rng::distinct_pair(rng, n as u32);
+            *slot = (a as u32, b as u32);
+            prefetch(&particles.velocity[a]);
+            prefetch(&particles.velocity[b]);
+            if F::LAZY {
+                prefetch(&particles.clock[a]);
+                prefetch(&particles.clock[b]);
+            }
+            t += rng::exponential(rng) * mean_wait;
+            candidates += 1;
+            if F::LAZY {
+                let dt = t - particles.clock[i];
+                forcing.advance(&mut particles.velocity[i], dt, rng);
+                particles.clock[i] = t;
+                let dt = t - particles.clock[j];
+                forcing.advance(&mut particles.velocity[j], dt, rng);
+                particles.clock[j] = t;
+            }
+            let (vi, vj) = (&particles.velocity[i], &particles.velocity[j]);
+            let mut g = [0.0; D];
+            for k in 0..D {
+                g[k] = vi[k] - vj[k];
+            }
+            let g2 = dot(&g, &g);
+            let u = rng::uniform(rng) * bound;
+            if u * u >= g2 {
+                continue;
+            }
+            let g_norm = g2.sqrt();
+            if g2 > bound2 {
+                counters.majorant_exceedances += 1;
+                counters.worst_exceedance = counters.worst_exceedance.max(g_norm / bound);
+                bound = MAJORANT_SAFETY * g_norm;
+                bound2 = bound * bound;
+                mean_wait = 1.0 / (rate_per_gmax * bound);
+            }
+            let (sigma, g_normal) = Dim::<D>::impact(rng, &g, g_norm);
+            let outcome = rule.collide(particles, i, j, &sigma, g_normal, rng);
+            dissipated -= outcome.delta_energy;
+            collisions += 1;
+        }
+        *time = t;
+        *g_max = bound;
+        counters.candidates = candidates;
+        counters.collisions = collisions;
+        counters.dissipated += dissipated * self.scale * self.scale;
+    }
+
+    /// Brings every particle of a lazily forced run up to the present time.
+    pub fn synchronise(&mut self) {
+        if !F::LAZY {
+            return;
+        }
+        let t = self.time;
+        for (v, c) in self.particles.velocity.iter_mut().zip(self.particles.clock.iter_mut()) {
+            self.forcing.advance(v, t - *c, &mut self.rng);
+            *c = t;
+        }
+    }
+
+    /// Between runs of collisions: renormalise a scale-free run whose stored
+    /// temperature has left the band, and reset the majorant to
+    /// `MAJORANT_SAFETY` × 2 max|v − V| of the stored velocities, which bounds every
+    /// pair's |g| at this instant (it lowers the bound as a free gas cools).
+    pub fn maintain(&mut self) {
+        if F::SCALE_FREE {
+            let t = stored_temperature(&self.particles.velocity);
+            if t > 0.0 && !(1.0 / RESCALE_BAND..=RESCALE_BAND).contains(&t) {
+                let factor = t.sqrt();
+                for v in self.particles.velocity.iter_mut() {
+                    for x in v.iter_mut() {
+                        *x /= factor;
+                    }
+                }
+                self.scale *= factor;
+                self.counters.rescalings += 1;
+            }
+        }
+        self.refresh_majorant();
+    }
+
+    fn refresh_majorant(&mut self) {
+        let mean = mean_velocity(&self.particles.velocity);
+        let mut max2: f64 = 0.0;
+        for v in &self.particles.velocity {
+            let mut d2 = 0.0;
+            for k in 0..D {
+                d2 += (v[k] - mean[k]) * (v[k] - mean[k]);
+            }
+            max2 = max2.max(d2);
+        }
+        // A gas at rest (all speeds zero) still needs a positive rate.
+        self.g_max = (2.0 * max2.sqrt()).max(f64::MIN_POSITIVE);
+    }
+
+    /// Velocities up to the present (lazy forcings are synchronised first).
+    pub fn snapshot(&mut self) -> Snapshot<'_, D> {
+        self.synchronise();
+        Snapshot {
+            velocity: &self.particles.velocity,
+            scale: self.scale,
+            time: self.time,
+            counters: self.counters,
+        }
+    }
+}
+
+/// A hint to fetch `x`'s cache line; it changes no result.
+#[inline(always)]
+fn prefetch<T>(x: &T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: prefetching is a hint; it never faults, even for invalid addresses.
+    unsafe {
+        core::arch::x86_64::_mm_prefetch(x as *const T as *const i8, core::arch::x86_64::_MM_HINT_T0);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = x;
+}
+
+/// Mean of a set of vectors, summed in index order.
+pub fn mean_velocity<const D: usize>(velocity: &[[f64; D]]) -> [f64; D] {
+    let mut m = [0.0; D];
+    for v in velocity {
+        for k in 0..D {
+            m[k] += v[k];
+        }
+    }
+    for x in m.iter_mut() {
+        *x /= velocity.len() as f64;
+    }
+    m
+}
+
+/// ⟨|v − V|²⟩/d of stored velocities.
+fn stored_temperature<const D: usize>(velocity: &[[f64; D]]) -> f64 {
+    let mean = mean_velocity(velocity);
+    let mut s = 0.0;
+    for v in velocity {
+        for k in 0..D {
+            s += (v[k] - mean[k]) * (v[k] - mean[k]);
+        }
+    }
+    s / (velocity.len() * D) as f64
+}

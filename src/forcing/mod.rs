@@ -1,0 +1,27 @@
+//! Energy injection between collisions (PHYSICS.md §5). One file per forcing.
+//!
+//! A forcing with `LAZY = true` is integrated exactly and lazily: each particle
+//! keeps the time of its last update, and `advance` brings it from there to the
+//! present just before it takes part in a candidate collision or a snapshot.
+
+pub mod none;
+pub mod white_noise;
+
+pub use none::FreeCooling;
+pub use white_noise::WhiteNoise;
+
+use crate::rng::Stream;
+
+pub trait Forcing: Clone + Send + Sync {
+    /// Particles carry update clocks (only then does the engine allocate them).
+    const LAZY: bool;
+    /// The dynamics without forcing has no intrinsic velocity scale, so the engine
+    /// may store rescaled velocities and renormalise them (free cooling).
+    const SCALE_FREE: bool;
+
+    /// Advances one particle's velocity over an interval `dt` of physical time.
+    fn advance<const D: usize>(&self, velocity: &mut [f64; D], dt: f64, rng: &mut Stream);
+
+    /// Expected energy injected per particle per unit time, d·D for white noise.
+    fn injection_rate(&self, dimension: usize) -> f64;
+}

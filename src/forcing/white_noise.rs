@@ -1,0 +1,63 @@
+//! Stochastic thermostat: dv/dt = F_coll + η with ⟨η_a(t)η_b(t')⟩ = 2D δ_ab δ(t − t')
+//! on the translational velocity (PHYSICS.md §5).
+//!
+//! Between collisions each component performs Brownian motion, whose increment
+//! over any interval Δt is exactly N(0, 2DΔt): the lazy update has no time-step
+//! error. d⟨|v|²⟩/dt = 2dD, so the injection per particle is d·D.
+
+use super::Forcing;
+use crate::rng::{self, Stream};
+
+#[derive(Clone, Copy, Debug)]
+pub struct WhiteNoise {
+    /// D, the noise strength.
+    pub strength: f64,
+}
+
+impl Forcing for WhiteNoise {
+    const LAZY: bool = true;
+    const SCALE_FREE: bool = false;
+
+    #[inline(always)]
+    fn advance<const D: usize>(&self, velocity: &mut [f64; D], dt: f64, rng: &mut Stream) {
+        let amplitude = (2.0 * self.strength * dt).sqrt();
+        for v in velocity.iter_mut() {
+            *v += amplitude * rng::normal(rng);
+        }
+    }
+
+    fn injection_rate(&self, dimension: usize) -> f64 {
+        dimension as f64 * self.strength
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::replica_stream;
+
+    /// Two lazy steps of Δt/2 and one of Δt give the same law: variance 2DΔt per
+    /// component (checked to 5 standard errors, stderr √(2/n) of the variance).
+    #[test]
+    fn lazy_increments_compose() {
+        let noise = WhiteNoise { strength: 0.7 };
+        let (dt, n) = (0.3, 400_000);
+        let mut rng = replica_stream(11, 0);
+        let (mut one, mut two) = (0.0, 0.0);
+        for _ in 0..n {
+            let mut a = [0.0; 1];
+            noise.advance(&mut a, dt, &mut rng);
+            one += a[0] * a[0];
+            let mut b = [0.0; 1];
+            noise.advance(&mut b, dt / 2.0, &mut rng);
+            noise.advance(&mut b, dt / 2.0, &mut rng);
+            two += b[0] * b[0];
+        }
+        let expect = 2.0 * 0.7 * dt;
+        for got in [one / n as f64, two / n as f64] {
+            let se = expect * (2.0 / n as f64).sqrt();
+            println!("increment variance {got:.5} (expect {expect:.5} ± {se:.5})");
+            assert!((got - expect).abs() < 5.0 * se);
+        }
+    }
+}

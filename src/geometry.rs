@@ -1,0 +1,182 @@
+//! What depends on the dimension d: the collision-kernel constants and the draw of
+//! the impact direction σ̂. The engine is generic over `const D: usize` and asks
+//! `Dim<D>` for these, so each dimension is compiled into its own loop.
+
+use crate::rng::{self, Stream};
+
+/// Marker type carrying the dimension as a const parameter.
+pub struct Dim<const D: usize>;
+
+/// Dimension-specific constants and sampling. Implemented for d = 1, 2, 3 only.
+pub trait Geometry {
+    /// β_d = ∫ (ĝ·σ̂)⁺ dσ̂ = π^((d−1)/2)/Γ((d+1)/2): 1, 2, π (PHYSICS.md §3).
+    const BETA: f64;
+    /// Spin of a rough particle: a scalar in 2D, a vector in 3D (none in 1D).
+    type Spin: Copy + Default + std::fmt::Debug + Send + Sync + 'static;
+    /// The spin's components, for checkpoints and digests.
+    fn spin_components(spin: &Self::Spin) -> &[f64];
+    /// The spin from its components (inverse of `spin_components`).
+    fn spin_from_components(c: &[f64]) -> Self::Spin;
+}
+
+impl Geometry for Dim<1> {
+    const BETA: f64 = 1.0;
+    type Spin = ();
+    fn spin_components(_: &()) -> &[f64] {
+        &[]
+    }
+    fn spin_from_components(_: &[f64]) {}
+}
+impl Geometry for Dim<2> {
+    const BETA: f64 = 2.0;
+    type Spin = f64;
+    fn spin_components(spin: &f64) -> &[f64] {
+        std::slice::from_ref(spin)
+    }
+    fn spin_from_components(c: &[f64]) -> f64 {
+        c[0]
+    }
+}
+impl Geometry for Dim<3> {
+    const BETA: f64 = std::f64::consts::PI;
+    type Spin = [f64; 3];
+    fn spin_components(spin: &[f64; 3]) -> &[f64] {
+        spin
+    }
+    fn spin_from_components(c: &[f64]) -> [f64; 3] {
+        [c[0], c[1], c[2]]
+    }
+}
+
+/// Draws σ̂ from the density ∝ (ĝ·σ̂)⁺ on the unit sphere (variant (a) of PHYSICS.md §3),
+/// given the relative velocity `g` and its norm. Returns σ̂ and g·σ̂ (> 0).
+pub trait ImpactSampler<const D: usize> {
+    fn impact(rng: &mut Stream, g: &[f64; D], g_norm: f64) -> ([f64; D], f64);
+}
+
+impl ImpactSampler<1> for Dim<1> {
+    /// In 1D the density ∝ (ĝσ̂)⁺ on {−1, +1} puts all its mass on σ̂ = ĝ.
+    #[inline(always)]
+    fn impact(_rng: &mut Stream, g: &[f64; 1], g_norm: f64) -> ([f64; 1], f64) {
+        ([if g[0] > 0.0 { 1.0 } else { -1.0 }], g_norm)
+    }
+}
+
+impl ImpactSampler<2> for Dim<2> {
+    /// With θ the angle from ĝ, the density ∝ cos θ on (−π/2, π/2) makes sin θ
+    /// uniform on (−1, 1): no trigonometric function is needed.
+    #[inline(always)]
+    fn impact(rng: &mut Stream, g: &[f64; 2], g_norm: f64) -> ([f64; 2], f64) {
+        let s = rng::uniform_symmetric(rng);
+        let c = (1.0 - s * s).sqrt();
+        let (x, y) = (g[0] / g_norm, g[1] / g_norm);
+        ([c * x - s * y, s * x + c * y], g_norm * c)
+    }
+}
+
+impl ImpactSampler<3> for Dim<3> {
+    /// Cosine-weighted hemisphere about ĝ by Malley's method: a uniform point (a, b)
+    /// of the unit disc, lifted to cos θ = √(1 − a² − b²), in an orthonormal basis
+    /// (e₁, e₂) of the plane ⊥ ĝ built without branches or trigonometry
+    /// (Duff et al., J. Comput. Graph. Tech. 6(1), 2017).
+    #[inline(always)]
+    fn impact(rng: &mut Stream, g: &[f64; 3], g_norm: f64) -> ([f64; 3], f64) {
+        let (a, b, r2) = loop {
+            let a = rng::uniform_symmetric(rng);
+            let b = rng::uniform_symmetric(rng);
+            let r2 = a * a + b * b;
+            if r2 < 1.0 {
+                break (a, b, r2);
+            }
+        };
+        let c = (1.0 - r2).sqrt();
+        let n = [g[0] / g_norm, g[1] / g_norm, g[2] / g_norm];
+        let sign = 1.0f64.copysign(n[2]);
+        let p = -1.0 / (sign + n[2]);
+        let q = n[0] * n[1] * p;
+        let e1 = [1.0 + sign * n[0] * n[0] * p, sign * q, -sign * n[0]];
+        let e2 = [q, sign + n[1] * n[1] * p, -n[1]];
+        let sigma = [
+            c * n[0] + a * e1[0] + b * e2[0],
+            c * n[1] + a * e1[1] + b * e2[1],
+            c * n[2] + a * e1[2] + b * e2[2],
+        ];
+        (sigma, g_norm * c)
+    }
+}
+
+/// Dot product.
+#[inline(always)]
+pub fn dot<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
+    let mut s = 0.0;
+    for k in 0..D {
+        s += a[k] * b[k];
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::replica_stream;
+
+    /// <ĝ·σ̂> under the density ∝ (ĝ·σ̂)⁺ is β-weighted: ∫c² / ∫c = (for d = 2) π/4,
+    /// (for d = 3) 2/3. Checked with 5 standard errors; σ̂ must be a unit vector.
+    fn check_mean_cosine<const D: usize>(expect: f64)
+    where
+        Dim<D>: ImpactSampler<D>,
+    {
+        let mut rng = replica_stream(3, 0);
+        let g = {
+            let mut g = [0.0; D];
+            for (k, x) in g.iter_mut().enumerate() {
+                *x = 0.3 + k as f64;
+            }
+            g
+        };
+        let norm = dot(&g, &g).sqrt();
+        let n = 400_000;
+        let (mut s, mut s2) = (0.0, 0.0);
+        for _ in 0..n {
+            let (sigma, gn) = Dim::<D>::impact(&mut rng, &g, norm);
+            assert!((dot(&sigma, &sigma) - 1.0).abs() < 1e-12);
+            assert!((dot(&g, &sigma) - gn).abs() < 1e-12 * norm && gn > 0.0);
+            let c = gn / norm;
+            s += c;
+            s2 += c * c;
+        }
+        let mean = s / n as f64;
+        let se = ((s2 / n as f64 - mean * mean) / n as f64).sqrt();
+        println!("d={D}: <cos θ> = {mean:.5} ± {se:.5}, expect {expect:.5}");
+        assert!((mean - expect).abs() < 5.0 * se + 1e-12);
+    }
+
+    #[test]
+    fn impact_cosines() {
+        check_mean_cosine::<1>(1.0);
+        check_mean_cosine::<2>(std::f64::consts::PI / 4.0);
+        check_mean_cosine::<3>(2.0 / 3.0);
+    }
+
+    /// In 3D the azimuth about ĝ must be uniform: the mean of σ̂ ⊥ ĝ vanishes.
+    #[test]
+    fn impact_3d_is_isotropic_about_g() {
+        let mut rng = replica_stream(4, 0);
+        let g = [0.2, -1.0, 0.5];
+        let norm = dot(&g, &g).sqrt();
+        let n = 400_000;
+        let mut mean = [0.0; 3];
+        for _ in 0..n {
+            let (sigma, gn) = Dim::<3>::impact(&mut rng, &g, norm);
+            for k in 0..3 {
+                mean[k] += (sigma[k] - gn / norm * g[k] / norm) / n as f64;
+            }
+        }
+        // Each perpendicular component has variance ≤ 1/2 per draw.
+        let se = (0.5 / n as f64).sqrt();
+        println!("3D perpendicular mean {mean:?} (stderr ≤ {se:.5})");
+        for m in mean {
+            assert!(m.abs() < 5.0 * se);
+        }
+    }
+}

@@ -1,0 +1,186 @@
+//! The `granular` command line: parses arguments, calls the library, prints.
+
+use clap::{Args, Parser, Subcommand};
+use granular::{run, InputError, Scene};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+#[derive(Parser)]
+#[command(name = "granular", version, about = "DSMC of driven granular gases, checked against theory")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scene and print its observables (or its JSON report with --json).
+    Run {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Worker threads (default: all cores). Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Print the JSON report on stdout and nothing else.
+        #[arg(long)]
+        json: bool,
+        /// Also write report.json and summary.txt into this directory (atomically).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+    },
+    /// Validate a scene without running it.
+    Check {
+        #[command(flatten)]
+        scene: SceneArgs,
+    },
+    /// Print the analytic predictions (PHYSICS.md §6) that apply to a scene.
+    Theory {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Print them as a JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Args)]
+struct SceneArgs {
+    /// The scene file (TOML).
+    scene: PathBuf,
+    /// Override a key, e.g. --set collision.alpha=0.7 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Override the seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Override the number of replicas.
+    #[arg(long)]
+    replicas: Option<usize>,
+}
+
+impl SceneArgs {
+    fn load(&self) -> Result<Scene, InputError> {
+        let mut overrides = self.set.clone();
+        if let Some(s) = self.seed {
+            overrides.push(format!("seed={s}"));
+        }
+        if let Some(r) = self.replicas {
+            overrides.push(format!("replicas={r}"));
+        }
+        Scene::load(&self.scene, &overrides)
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match execute(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn execute(command: Command) -> Result<(), InputError> {
+    match command {
+        Command::Check { scene } => {
+            let s = scene.load()?;
+            println!(
+                "ok: {}: d = {}, N = {}, {} replicas, {} collisions per replica",
+                scene.scene.display(),
+                s.dimension,
+                s.particles,
+                s.replicas,
+                s.total_collisions()
+            );
+            Ok(())
+        }
+        Command::Theory { scene, json } => {
+            let s = scene.load()?;
+            let p = run::predictions(&s);
+            if json {
+                let map: serde_json::Map<String, serde_json::Value> =
+                    p.iter().map(|(k, v, _)| (k.to_string(), serde_json::json!(v))).collect();
+                println!("{}", serde_json::Value::Object(map));
+            } else {
+                for (k, v, note) in &p {
+                    println!("{k:<22} {v:>14.6e}  {note}");
+                }
+                if s.dimension == 1 {
+                    println!("note: in d = 1 the first Sonine approximation is poor (PHYSICS.md §6): a2 is indicative only");
+                }
+            }
+            Ok(())
+        }
+        Command::Run { scene, threads, json, out } => {
+            let s = scene.load()?;
+            if threads == Some(0) {
+                return Err(InputError::new("--threads", "", "must be at least 1"));
+            }
+            if let Some(dir) = &out {
+                std::fs::create_dir_all(dir).map_err(|e| {
+                    InputError::new(dir.display().to_string(), "", format!("cannot create the output directory: {e}"))
+                })?;
+            }
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads.unwrap_or(0))
+                .build()
+                .map_err(|e| InputError::new("--threads", "", e.to_string()))?;
+            let total = s.replicas as f64 * (s.sampling.warmup + s.sampling.samples as f64 * s.sampling.interval);
+            let bar = LateBar::new(total);
+            let report = pool.install(|| run::run(&s, &|cpp| bar.advance(cpp)));
+            bar.finish();
+            let text = serde_json::to_string_pretty(&report).expect("reports serialise");
+            if let Some(dir) = &out {
+                write(&dir.join("report.json"), text.as_bytes())?;
+                write(&dir.join("summary.txt"), report.summary().as_bytes())?;
+            }
+            if json {
+                println!("{text}");
+            } else {
+                print!("{}", report.summary());
+            }
+            Ok(())
+        }
+    }
+}
+
+fn write(path: &Path, bytes: &[u8]) -> Result<(), InputError> {
+    granular::output::write_atomic(path, bytes)
+        .map_err(|e| InputError::new(path.display().to_string(), "", format!("cannot write: {e}")))
+}
+
+/// A progress bar on stderr that appears only once a run has lasted a second, and
+/// never when stderr is not a terminal.
+struct LateBar {
+    bar: ProgressBar,
+    start: Instant,
+    shown: AtomicBool,
+}
+
+impl LateBar {
+    fn new(total_cpp: f64) -> Self {
+        let bar = ProgressBar::with_draw_target(Some((total_cpp * 100.0) as u64), ProgressDrawTarget::hidden());
+        bar.set_style(
+            ProgressStyle::with_template("{bar:40} {percent:>3}% collisions per particle, eta {eta}")
+                .expect("valid template"),
+        );
+        LateBar { bar, start: Instant::now(), shown: AtomicBool::new(false) }
+    }
+
+    fn advance(&self, cpp: f64) {
+        self.bar.inc((cpp * 100.0) as u64);
+        if !self.shown.load(Ordering::Relaxed) && self.start.elapsed() > Duration::from_secs(1) {
+            self.shown.store(true, Ordering::Relaxed);
+            self.bar.set_draw_target(ProgressDrawTarget::stderr());
+        }
+    }
+
+    fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}

@@ -1,0 +1,226 @@
+//! Observables: what is measured at each snapshot of a replica, and how replicas
+//! are merged into means with standard errors. Model-agnostic: it reads engines
+//! only through [`Snapshot`].
+//!
+//! Velocities are measured in the centre-of-mass frame (with white noise the centre
+//! of mass random-walks, PHYSICS.md §8) and in physical units.
+
+pub mod stats;
+
+pub use stats::{estimate, ratio_estimate, Estimate};
+
+use crate::engine::{Counters, Snapshot};
+use serde::Serialize;
+
+/// Binning of the rescaled component c_x = (v_x − V_x)/√(2T), pooled over components.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct HistogramSpec {
+    pub bins: usize,
+    /// Bins cover [−c_max, c_max].
+    pub c_max: f64,
+}
+
+impl HistogramSpec {
+    pub fn edges(&self) -> Vec<f64> {
+        let w = 2.0 * self.c_max / self.bins as f64;
+        (0..=self.bins).map(|k| -self.c_max + k as f64 * w).collect()
+    }
+}
+
+/// The time series one replica records, one entry per snapshot. Entry 0 is the
+/// state at the end of the warm-up: it starts the rate intervals and is left out
+/// of every average.
+#[derive(Clone, Debug)]
+pub struct Recorder {
+    pub dimension: usize,
+    pub particles: usize,
+    pub histogram: HistogramSpec,
+    pub collisions_per_particle: Vec<f64>,
+    pub time: Vec<f64>,
+    /// Total dissipated energy per particle since the start.
+    pub dissipated: Vec<f64>,
+    pub temperature: Vec<f64>,
+    pub a2: Vec<f64>,
+    pub kurtosis: Vec<f64>,
+    /// Histogram density per bin (outer index bin, inner index snapshot).
+    pub density: Vec<Vec<f64>>,
+    /// Fraction of components outside the histogram range.
+    pub outside: Vec<f64>,
+    pub counters: Counters,
+}
+
+impl Recorder {
+    pub fn new(dimension: usize, particles: usize, histogram: HistogramSpec) -> Self {
+        Recorder {
+            dimension,
+            particles,
+            histogram,
+            collisions_per_particle: Vec::new(),
+            time: Vec::new(),
+            dissipated: Vec::new(),
+            temperature: Vec::new(),
+            a2: Vec::new(),
+            kurtosis: Vec::new(),
+            density: vec![Vec::new(); histogram.bins],
+            outside: Vec::new(),
+            counters: Counters::default(),
+        }
+    }
+
+    /// Measures one snapshot: T = ⟨|u|²⟩/d, a2 = (d/(d+2))⟨|u|⁴⟩/⟨|u|²⟩² − 1,
+    /// K = ⟨u_x⁴⟩/⟨u_x²⟩² − 3 pooled over components, and the c_x histogram, with
+    /// u = v − V. Ratios are formed per snapshot (bias O(1/N)).
+    pub fn record<const D: usize>(&mut self, snap: &Snapshot<'_, D>) {
+        let n = snap.velocity.len();
+        let mean = crate::engine::mean_velocity(snap.velocity);
+        let (mut s2, mut s4, mut sx4) = (0.0, 0.0, 0.0);
+        for v in snap.velocity {
+            let mut u2 = 0.0;
+            for k in 0..D {
+                let u = v[k] - mean[k];
+                u2 += u * u;
+                sx4 += u * u * u * u;
+            }
+            s2 += u2;
+            s4 += u2 * u2;
+        }
+        let d = D as f64;
+        let nf = n as f64;
+        let m2 = s2 / nf;
+        let temperature_stored = m2 / d;
+        let scale2 = snap.scale * snap.scale;
+        self.temperature.push(temperature_stored * scale2);
+        self.a2.push(d / (d + 2.0) * (s4 / nf) / (m2 * m2) - 1.0);
+        let mx2 = s2 / (nf * d);
+        self.kurtosis.push(sx4 / (nf * d) / (mx2 * mx2) - 3.0);
+
+        let spec = self.histogram;
+        let mut counts = vec![0u64; spec.bins];
+        let mut outside = 0u64;
+        let to_c = 1.0 / (2.0 * temperature_stored).sqrt();
+        let per_bin = spec.bins as f64 / (2.0 * spec.c_max);
+        for v in snap.velocity {
+            for k in 0..D {
+                let c = (v[k] - mean[k]) * to_c;
+                let x = (c + spec.c_max) * per_bin;
+                if x >= 0.0 && x < spec.bins as f64 {
+                    counts[x as usize] += 1;
+                } else {
+                    outside += 1;
+                }
+            }
+        }
+        let norm = per_bin / (nf * d);
+        for (series, c) in self.density.iter_mut().zip(&counts) {
+            series.push(*c as f64 * norm);
+        }
+        self.outside.push(outside as f64 / (nf * d));
+        self.collisions_per_particle.push(2.0 * snap.counters.collisions as f64 / nf);
+        self.time.push(snap.time);
+        self.dissipated.push(snap.counters.dissipated / nf);
+        self.counters = snap.counters;
+    }
+
+    /// Number of averaged snapshots (entry 0 excluded).
+    pub fn samples(&self) -> usize {
+        self.time.len().saturating_sub(1)
+    }
+}
+
+/// The averaged part (entries 1..) of one series of every replica.
+fn sampled(recorders: &[Recorder], field: impl Fn(&Recorder) -> &Vec<f64>) -> Vec<Vec<f64>> {
+    recorders.iter().map(|r| field(r)[1..].to_vec()).collect()
+}
+
+/// Increments x_k − x_{k−1} over the sampling intervals of every replica.
+fn increments(recorders: &[Recorder], field: impl Fn(&Recorder) -> Vec<f64>) -> Vec<Vec<f64>> {
+    recorders.iter().map(|r| field(r).windows(2).map(|w| w[1] - w[0]).collect()).collect()
+}
+
+pub fn temperature(recorders: &[Recorder]) -> Estimate {
+    estimate(&sampled(recorders, |r| &r.temperature))
+}
+pub fn a2(recorders: &[Recorder]) -> Estimate {
+    estimate(&sampled(recorders, |r| &r.a2))
+}
+pub fn kurtosis(recorders: &[Recorder]) -> Estimate {
+    estimate(&sampled(recorders, |r| &r.kurtosis))
+}
+
+/// Energy lost in collisions per particle per unit time: Σ ΔE / Σ Δt over the
+/// sampling intervals (measured directly from the collisions).
+pub fn dissipation_rate(recorders: &[Recorder]) -> Estimate {
+    ratio_estimate(&increments(recorders, |r| r.dissipated.clone()), &increments(recorders, |r| r.time.clone()))
+}
+
+/// ζ/(nσ^(d−1)√T) of a cooling gas from d(T^(−1/2))/dt = ζ/(2√T):
+/// 2 Σ Δ(T^(−1/2)) / (n Σ Δt), exact when the reduced rate is constant (HCS).
+pub fn reduced_cooling_rate(recorders: &[Recorder], density: f64) -> Estimate {
+    let num = increments(recorders, |r| r.temperature.iter().map(|t| 2.0 / t.sqrt()).collect());
+    let den = increments(recorders, |r| r.time.iter().map(|t| density * t).collect());
+    ratio_estimate(&num, &den)
+}
+
+/// Density of c_x per bin with its error, pooled over snapshots and replicas.
+#[derive(Clone, Debug, Serialize)]
+pub struct Histogram {
+    pub edges: Vec<f64>,
+    pub density: Vec<f64>,
+    pub stderr: Vec<f64>,
+    /// Fraction of components outside the edges.
+    pub outside: f64,
+}
+
+pub fn c_x_histogram(recorders: &[Recorder]) -> Histogram {
+    let spec = recorders[0].histogram;
+    let per_bin: Vec<Estimate> = (0..spec.bins)
+        .map(|b| estimate(&recorders.iter().map(|r| r.density[b][1..].to_vec()).collect::<Vec<_>>()))
+        .collect();
+    Histogram {
+        edges: spec.edges(),
+        density: per_bin.iter().map(|e| e.mean).collect(),
+        stderr: per_bin.iter().map(|e| e.stderr).collect(),
+        outside: estimate(&sampled(recorders, |r| &r.outside)).mean,
+    }
+}
+
+/// T(t) of a cooling run: at each snapshot, the replica means of the collisions per
+/// particle, time and temperature, with the standard error over replicas (null for
+/// one replica).
+#[derive(Clone, Debug, Serialize)]
+pub struct Trajectory {
+    pub collisions_per_particle: Vec<f64>,
+    pub time: Vec<f64>,
+    pub time_stderr: Vec<Option<f64>>,
+    pub temperature: Vec<f64>,
+    pub temperature_stderr: Vec<Option<f64>>,
+}
+
+pub fn trajectory(recorders: &[Recorder]) -> Trajectory {
+    let points = recorders[0].time.len();
+    let column = |f: &dyn Fn(&Recorder) -> f64| -> (f64, Option<f64>) {
+        let xs: Vec<f64> = recorders.iter().map(f).collect();
+        let r = xs.len() as f64;
+        let m = xs.iter().sum::<f64>() / r;
+        let se = (xs.len() > 1)
+            .then(|| (xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / ((r - 1.0) * r)).sqrt());
+        (m, se)
+    };
+    let mut t = Trajectory {
+        collisions_per_particle: Vec::new(),
+        time: Vec::new(),
+        time_stderr: Vec::new(),
+        temperature: Vec::new(),
+        temperature_stderr: Vec::new(),
+    };
+    for k in 0..points {
+        t.collisions_per_particle.push(column(&|r| r.collisions_per_particle[k]).0);
+        let (m, se) = column(&|r| r.time[k]);
+        t.time.push(m);
+        t.time_stderr.push(se);
+        let (m, se) = column(&|r| r.temperature[k]);
+        t.temperature.push(m);
+        t.temperature_stderr.push(se);
+    }
+    t
+}

@@ -1,0 +1,154 @@
+//! Means and standard errors of time series recorded in independent replicas.
+//!
+//! Successive snapshots of one replica are correlated (the energy relaxes over
+//! about 1/(1−α²) collisions per particle, PHYSICS.md §8), so the naive error
+//! σ/√(RS) is too small. The error here is
+//!
+//! stderr² = C(0) · 2τ_int / (R·S),
+//!
+//! with C(t) the autocovariance about the grand mean averaged over the R replicas
+//! and τ_int = 1/2 + Σ_{t=1}^{M} C(t)/C(0) summed with Sokal's automatic window
+//! (the smallest M ≥ 5τ_int(M); Sokal, "Monte Carlo methods in statistical
+//! mechanics", 1996, §3). The scatter of the replica means is reported beside it as
+//! an independent check.
+
+use serde::Serialize;
+
+/// A measured value with its standard error.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct Estimate {
+    pub mean: f64,
+    pub stderr: f64,
+    /// Integrated autocorrelation time, in units of the snapshot interval.
+    pub tau_int: f64,
+    /// Standard deviation of the replica means over √R (null for one replica).
+    pub stderr_between_replicas: Option<f64>,
+    /// False when the autocorrelation window did not close within the series:
+    /// the error may then be underestimated (run longer).
+    pub reliable: bool,
+}
+
+impl Estimate {
+    /// An exact value (no statistical error), such as the injection of white noise.
+    pub fn exact(value: f64) -> Self {
+        Estimate { mean: value, stderr: 0.0, tau_int: 0.0, stderr_between_replicas: None, reliable: true }
+    }
+}
+
+/// Estimate of the mean of per-replica series (all of the same length S ≥ 1).
+pub fn estimate(series: &[Vec<f64>]) -> Estimate {
+    let r = series.len();
+    let s = series.first().map_or(0, Vec::len);
+    assert!(r >= 1 && s >= 1 && series.iter().all(|x| x.len() == s));
+    let total = (r * s) as f64;
+    let mean = series.iter().flatten().sum::<f64>() / total;
+    let autocov = |lag: usize| -> f64 {
+        let mut c = 0.0;
+        for x in series {
+            for k in 0..s - lag {
+                c += (x[k] - mean) * (x[k + lag] - mean);
+            }
+        }
+        c / total
+    };
+    let c0 = autocov(0);
+    let (tau, reliable) = if c0 > 0.0 && s > 1 {
+        let mut tau = 0.5;
+        let mut closed = false;
+        for lag in 1..s {
+            tau += autocov(lag) / c0;
+            if lag as f64 >= 5.0 * tau {
+                closed = true;
+                break;
+            }
+        }
+        (tau.max(0.5), closed)
+    } else {
+        (0.5, s > 1 || r > 1)
+    };
+    let stderr = (c0 * 2.0 * tau / total).max(0.0).sqrt();
+    let between = (r > 1).then(|| {
+        let means: Vec<f64> = series.iter().map(|x| x.iter().sum::<f64>() / s as f64).collect();
+        let m = means.iter().sum::<f64>() / r as f64;
+        (means.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / ((r - 1) * r) as f64).sqrt()
+    });
+    Estimate { mean, stderr, tau_int: tau, stderr_between_replicas: between, reliable }
+}
+
+/// Estimate of a ratio of totals Σnum/Σden (a rate: energy over time), with the
+/// error of the linearised series (num − r·den)/⟨den⟩ (delta method).
+pub fn ratio_estimate(num: &[Vec<f64>], den: &[Vec<f64>]) -> Estimate {
+    let sum = |x: &[Vec<f64>]| x.iter().flatten().sum::<f64>();
+    let (total_num, total_den) = (sum(num), sum(den));
+    let ratio = total_num / total_den;
+    let count = num.iter().map(Vec::len).sum::<usize>() as f64;
+    let mean_den = total_den / count;
+    let linear: Vec<Vec<f64>> = num
+        .iter()
+        .zip(den)
+        .map(|(n, d)| n.iter().zip(d).map(|(a, b)| (a - ratio * b) / mean_den).collect())
+        .collect();
+    let lin = estimate(&linear);
+    let between = (num.len() > 1).then(|| {
+        let ratios: Vec<f64> =
+            num.iter().zip(den).map(|(n, d)| n.iter().sum::<f64>() / d.iter().sum::<f64>()).collect();
+        let r = ratios.len() as f64;
+        let m = ratios.iter().sum::<f64>() / r;
+        (ratios.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / ((r - 1.0) * r)).sqrt()
+    });
+    Estimate { mean: ratio, stderr: lin.stderr, tau_int: lin.tau_int, stderr_between_replicas: between, reliable: lin.reliable }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::{normal, replica_stream};
+
+    /// AR(1) series x_k = φx_{k−1} + ε have τ_int = (1+φ)/(2(1−φ)): the estimator must
+    /// find it, and its error must match the scatter of 200 independent series.
+    #[test]
+    fn ar1_error_matches_scatter() {
+        let phi: f64 = 0.8;
+        let tau_true = (1.0 + phi) / (2.0 * (1.0 - phi));
+        let (r, s) = (4, 2000);
+        let mut means = Vec::new();
+        let mut errors = Vec::new();
+        let mut taus = Vec::new();
+        for trial in 0..200 {
+            let mut rng = replica_stream(100 + trial, 0);
+            let series: Vec<Vec<f64>> = (0..r)
+                .map(|_| {
+                    let mut x = normal(&mut rng) / (1.0 - phi * phi).sqrt();
+                    (0..s)
+                        .map(|_| {
+                            x = phi * x + normal(&mut rng);
+                            x
+                        })
+                        .collect()
+                })
+                .collect();
+            let e = estimate(&series);
+            means.push(e.mean);
+            errors.push(e.stderr);
+            taus.push(e.tau_int);
+        }
+        let n = means.len() as f64;
+        let m = means.iter().sum::<f64>() / n;
+        let scatter = (means.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        let typical = (errors.iter().map(|e| e * e).sum::<f64>() / n).sqrt();
+        let tau = taus.iter().sum::<f64>() / n;
+        println!("AR(1): scatter {scatter:.5}, estimated stderr {typical:.5}, τ {tau:.3} (true {tau_true:.3})");
+        // The scatter of 200 means has relative error 1/√400 = 5%: allow 4 of them (20%).
+        assert!((typical / scatter - 1.0).abs() < 0.2);
+        assert!((tau / tau_true - 1.0).abs() < 0.1);
+    }
+
+    #[test]
+    fn ratio_of_constants_is_exact() {
+        let num = vec![vec![2.0, 4.0], vec![6.0, 2.0]];
+        let den = vec![vec![1.0, 2.0], vec![3.0, 1.0]];
+        let e = ratio_estimate(&num, &den);
+        assert_eq!(e.mean, 2.0);
+        assert!(e.stderr.abs() < 1e-15);
+    }
+}

@@ -1,0 +1,120 @@
+//! The result of a run: the JSON contract of DESIGN.md and its readable summary.
+
+use crate::observe::{Estimate, Histogram, Trajectory};
+use crate::scene::Scene;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Report {
+    /// The scene as run, overrides applied.
+    pub scene: Scene,
+    pub seed: u64,
+    pub replicas: usize,
+    pub particles: usize,
+    pub dimension: usize,
+    /// Accepted collisions, all replicas.
+    pub collisions: u64,
+    /// 2 × collisions / N, per replica.
+    pub collisions_per_particle: f64,
+    pub wall_seconds: f64,
+    /// FNV-1a of the replica digests in replica order: 16 hex digits.
+    pub digest: String,
+    pub replica_digests: Vec<String>,
+    pub observables: BTreeMap<&'static str, Estimate>,
+    /// Analytic predictions for this scene (PHYSICS.md §6).
+    pub theory: BTreeMap<&'static str, f64>,
+    pub histograms: BTreeMap<&'static str, Histogram>,
+    /// T(t) at the snapshots of a cooling run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub trajectory: Option<Trajectory>,
+    pub diagnostics: Diagnostics,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Diagnostics {
+    pub majorant_exceedances: u64,
+    /// Largest |g|/g_max of an exceedance (0 if none).
+    pub worst_exceedance: f64,
+    pub rescalings: u64,
+    pub candidates: u64,
+    /// Accepted / candidate events.
+    pub acceptance: f64,
+    /// Accepted collisions per wall second, all replicas together.
+    pub collisions_per_second: f64,
+    pub bytes_per_particle: usize,
+    pub samples_per_replica: usize,
+    pub warnings: Vec<String>,
+}
+
+impl Report {
+    /// A readable summary: each observable with its error, the theory where there is
+    /// one, and the deviation in standard errors.
+    pub fn summary(&self) -> String {
+        let mut s = String::new();
+        let name = if self.scene.name.is_empty() { "(unnamed scene)" } else { &self.scene.name };
+        let _ = writeln!(s, "{name}");
+        let _ = writeln!(
+            s,
+            "d = {}, N = {}, {} replica{}, seed {}",
+            self.dimension,
+            self.particles,
+            self.replicas,
+            if self.replicas == 1 { "" } else { "s" },
+            self.seed
+        );
+        let _ = writeln!(
+            s,
+            "{} collisions ({:.1} per particle per replica) in {:.2} s: {:.3e} collisions/s",
+            self.collisions, self.collisions_per_particle, self.wall_seconds, self.diagnostics.collisions_per_second
+        );
+        let _ = writeln!(s, "\n{:<22} {:>26} {:>14} {:>9}", "observable", "measured ± stderr", "theory", "dev/σ");
+        for (k, e) in &self.observables {
+            let measured = format!("{} ± {:.2e}", sig(e.mean), e.stderr);
+            let (theory, dev) = match self.theory.get(k) {
+                Some(t) if e.stderr > 0.0 => (sig(*t), format!("{:+.1}", (e.mean - t) / e.stderr)),
+                Some(t) => (sig(*t), String::new()),
+                None => (String::new(), String::new()),
+            };
+            let _ = writeln!(s, "{k:<22} {measured:>26} {theory:>14} {dev:>9}");
+        }
+        for (k, t) in &self.theory {
+            if !self.observables.contains_key(k) {
+                let _ = writeln!(s, "{k:<22} {:>26} {:>14}", "(not measured)", sig(*t));
+            }
+        }
+        if let Some(tr) = &self.trajectory {
+            let last = tr.time.len() - 1;
+            let _ = writeln!(
+                s,
+                "\ntemperature: {} at t = {} → {} at t = {} ({} snapshots in the JSON trajectory)",
+                sig(tr.temperature[0]),
+                sig(tr.time[0]),
+                sig(tr.temperature[last]),
+                sig(tr.time[last]),
+                tr.time.len()
+            );
+        }
+        let d = &self.diagnostics;
+        let _ = writeln!(
+            s,
+            "\nacceptance {:.3}, majorant exceedances {} (worst |g|/g_max {:.3}), rescalings {}, {} bytes/particle",
+            d.acceptance, d.majorant_exceedances, d.worst_exceedance, d.rescalings, d.bytes_per_particle
+        );
+        for w in &d.warnings {
+            let _ = writeln!(s, "warning: {w}");
+        }
+        let _ = writeln!(s, "digest {}", self.digest);
+        s
+    }
+}
+
+/// Six significant digits, without trailing noise.
+fn sig(x: f64) -> String {
+    if x == 0.0 || (1e-3..1e5).contains(&x.abs()) {
+        format!("{:.6}", x).trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        format!("{x:.5e}")
+    }
+}

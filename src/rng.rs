@@ -1,0 +1,304 @@
+//! The only source of randomness: one ChaCha8 stream per (seed, replica), and the
+//! few deviates the engine draws from it.
+//!
+//! Every deviate is built here from raw `u64` words, so the values a seed produces
+//! depend only on `rand_chacha` (pinned) and on this file, never on the
+//! implementation of `rand`'s distributions. Transcendental functions go through
+//! the pure-Rust `libm` crate, so the stream of deviates is the same on every
+//! platform, compiler flag and build profile.
+
+use rand::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::sync::LazyLock;
+
+/// The generator type of every replica.
+pub type Stream = ChaCha8Rng;
+
+/// The stream of replica `replica` of a run seeded with `seed`.
+///
+/// The 64-bit seed is expanded to the 256-bit ChaCha key by `seed_from_u64`
+/// (PCG32 expansion, as documented by `rand_core`); the replica index selects
+/// the ChaCha stream (the 64-bit nonce), so replicas never share key-stream words.
+pub fn replica_stream(seed: u64, replica: u64) -> Stream {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(replica);
+    rng
+}
+
+const TWO_POW_M53: f64 = 1.0 / (1u64 << 53) as f64;
+const TWO_POW_M52: f64 = 1.0 / (1u64 << 52) as f64;
+
+/// Uniform on [0, 1) with 53 random bits.
+#[inline(always)]
+pub fn uniform(rng: &mut Stream) -> f64 {
+    (rng.next_u64() >> 11) as f64 * TWO_POW_M53
+}
+
+/// Uniform on the open interval (0, 1): safe as the argument of a logarithm.
+#[inline(always)]
+pub fn uniform_open(rng: &mut Stream) -> f64 {
+    ((rng.next_u64() >> 11) as f64 + 0.5) * TWO_POW_M53
+}
+
+/// Uniform on the open interval (-1, 1).
+#[inline(always)]
+pub fn uniform_symmetric(rng: &mut Stream) -> f64 {
+    symmetric_from_bits(rng.next_u64())
+}
+
+/// Maps the high 52 bits of a word to (-1, 1), symmetric about 0.
+#[inline(always)]
+fn symmetric_from_bits(bits: u64) -> f64 {
+    ((bits >> 12) as f64 + 0.5) * TWO_POW_M52 * 2.0 - 1.0
+}
+
+/// Exact uniform index in [0, n) from a 32-bit word (Lemire 2019, "Fast random
+/// integer generation in an interval"), drawing a fresh word on the rare rejection.
+#[inline(always)]
+fn index_from(mut word: u32, n: u32, rng: &mut Stream) -> u32 {
+    let mut m = word as u64 * n as u64;
+    if (m as u32) < n {
+        let threshold = n.wrapping_neg() % n;
+        while (m as u32) < threshold {
+            word = (rng.next_u64() >> 32) as u32;
+            m = word as u64 * n as u64;
+        }
+    }
+    (m >> 32) as u32
+}
+
+/// A uniformly chosen ordered pair of distinct indices in [0, n), n ≥ 2, from one word
+/// in the common case.
+#[inline(always)]
+pub fn distinct_pair(rng: &mut Stream, n: u32) -> (usize, usize) {
+    let word = rng.next_u64();
+    let i = index_from((word >> 32) as u32, n, rng);
+    let mut j = index_from(word as u32, n - 1, rng);
+    if j >= i {
+        j += 1;
+    }
+    (i as usize, j as usize)
+}
+
+/// Standard normal deviate N(0, 1) by the 256-layer ziggurat.
+#[inline(always)]
+pub fn normal(rng: &mut Stream) -> f64 {
+    NORMAL_ZIGGURAT.sample(rng)
+}
+
+/// Standard exponential deviate Exp(1) by the 256-layer ziggurat.
+#[inline(always)]
+pub fn exponential(rng: &mut Stream) -> f64 {
+    EXPONENTIAL_ZIGGURAT.sample(rng)
+}
+
+/// Layer tables of a ziggurat for a monotone decreasing density f on [0, ∞)
+/// (Marsaglia & Tsang, J. Stat. Softw. 5(8), 2000; the one-word variant of
+/// Doornik, "An improved ziggurat method", 2005, as in `rand_distr`).
+///
+/// `x[0] = v/f(r)` (width of the base strip with its tail), `x[1] = r`, and
+/// `x[i+1] = f⁻¹(v/x[i] + f(x[i]))` so that every layer has area v; `x[256] = 0`.
+/// The tables are computed once with `libm`, so they are identical everywhere.
+pub struct Ziggurat {
+    x: [f64; 257],
+    f: [f64; 257],
+    symmetric: bool,
+    density: fn(f64) -> f64,
+    tail: fn(&mut Stream, f64) -> f64,
+}
+
+impl Ziggurat {
+    fn new(
+        r: f64,
+        v: f64,
+        symmetric: bool,
+        density: fn(f64) -> f64,
+        inverse: fn(f64) -> f64,
+        tail: fn(&mut Stream, f64) -> f64,
+    ) -> Self {
+        let mut x = [0.0; 257];
+        x[0] = v / density(r);
+        x[1] = r;
+        for i in 1..256 {
+            x[i + 1] = inverse(v / x[i] + density(x[i]));
+        }
+        x[256] = 0.0;
+        let mut f = [0.0; 257];
+        for i in 0..257 {
+            f[i] = density(x[i]);
+        }
+        Ziggurat { x, f, symmetric, density, tail }
+    }
+
+    #[inline(always)]
+    pub fn sample(&self, rng: &mut Stream) -> f64 {
+        loop {
+            let bits = rng.next_u64();
+            let i = (bits & 0xff) as usize;
+            let u = if self.symmetric {
+                symmetric_from_bits(bits)
+            } else {
+                ((bits >> 12) as f64 + 0.5) * TWO_POW_M52
+            };
+            let x = u * self.x[i];
+            if x.abs() < self.x[i + 1] {
+                return x;
+            }
+            if i == 0 {
+                return (self.tail)(rng, u);
+            }
+            if self.f[i + 1] + (self.f[i] - self.f[i + 1]) * uniform(rng) < (self.density)(x) {
+                return x;
+            }
+        }
+    }
+}
+
+const NORMAL_R: f64 = 3.654_152_885_361_008_8;
+const NORMAL_V: f64 = 0.004_928_673_233_99;
+const EXP_R: f64 = 7.697_117_470_131_05;
+const EXP_V: f64 = 0.003_949_659_822_581_557_2;
+
+fn normal_density(x: f64) -> f64 {
+    libm::exp(-0.5 * x * x)
+}
+fn normal_inverse(y: f64) -> f64 {
+    (-2.0 * libm::log(y)).sqrt()
+}
+/// Normal tail beyond r (Marsaglia 1964): sign taken from the layer's u.
+fn normal_tail(rng: &mut Stream, u: f64) -> f64 {
+    loop {
+        let x = libm::log(uniform_open(rng)) / NORMAL_R;
+        let y = libm::log(uniform_open(rng));
+        if -2.0 * y >= x * x {
+            return if u < 0.0 { x - NORMAL_R } else { NORMAL_R - x };
+        }
+    }
+}
+fn exp_density(x: f64) -> f64 {
+    libm::exp(-x)
+}
+fn exp_inverse(y: f64) -> f64 {
+    -libm::log(y)
+}
+/// Exponential tail beyond r: memoryless, r + Exp(1).
+fn exp_tail(rng: &mut Stream, _u: f64) -> f64 {
+    EXP_R - libm::log(uniform_open(rng))
+}
+
+pub static NORMAL_ZIGGURAT: LazyLock<Ziggurat> = LazyLock::new(|| {
+    Ziggurat::new(NORMAL_R, NORMAL_V, true, normal_density, normal_inverse, normal_tail)
+});
+pub static EXPONENTIAL_ZIGGURAT: LazyLock<Ziggurat> =
+    LazyLock::new(|| Ziggurat::new(EXP_R, EXP_V, false, exp_density, exp_inverse, exp_tail));
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Moments of n deviates: mean, variance, skewness, excess kurtosis.
+    fn moments(n: usize, mut draw: impl FnMut() -> f64) -> [f64; 4] {
+        let xs: Vec<f64> = (0..n).map(|_| draw()).collect();
+        let m = xs.iter().sum::<f64>() / n as f64;
+        let c = |k: i32| xs.iter().map(|x| (x - m).powi(k)).sum::<f64>() / n as f64;
+        let var = c(2);
+        [m, var, c(3) / var.powf(1.5), c(4) / (var * var) - 3.0]
+    }
+
+    #[test]
+    fn ziggurat_tables_close_at_the_top() {
+        // The recursion must end at the mode: the last layer is where f reaches 1.
+        for z in [&*NORMAL_ZIGGURAT, &*EXPONENTIAL_ZIGGURAT] {
+            assert!(z.x[255] > 0.0 && z.x[255] < 0.3, "x[255] = {}", z.x[255]);
+            assert!((z.f[256] - 1.0).abs() < 1e-15);
+        }
+    }
+
+    /// Standard errors of the sample moments of a normal law with n draws:
+    /// mean 1/√n, variance √(2/n), skewness √(6/n), excess kurtosis √(24/n).
+    #[test]
+    fn normal_moments() {
+        let n = 2_000_000;
+        let mut rng = replica_stream(7, 0);
+        let [m, v, s, k] = moments(n, || normal(&mut rng));
+        let nf = n as f64;
+        for (name, got, want, se) in [
+            ("mean", m, 0.0, 1.0 / nf.sqrt()),
+            ("variance", v, 1.0, (2.0 / nf).sqrt()),
+            ("skewness", s, 0.0, (6.0 / nf).sqrt()),
+            ("kurtosis", k, 0.0, (24.0 / nf).sqrt()),
+        ] {
+            println!("normal {name}: {got:.5} (expect {want}, stderr {se:.5})");
+            assert!((got - want).abs() < 5.0 * se, "{name} = {got}, expected {want} ± 5×{se}");
+        }
+    }
+
+    /// Exp(1): mean 1 (stderr 1/√n), variance 1 (stderr √(8/n)), tail P(X > 10) = e⁻¹⁰.
+    #[test]
+    fn exponential_moments_and_tail() {
+        let n = 2_000_000;
+        let mut rng = replica_stream(8, 0);
+        let xs: Vec<f64> = (0..n).map(|_| exponential(&mut rng)).collect();
+        let nf = n as f64;
+        let m = xs.iter().sum::<f64>() / nf;
+        let v = xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / nf;
+        println!("exponential mean {m:.5} var {v:.5}");
+        assert!((m - 1.0).abs() < 5.0 / nf.sqrt());
+        assert!((v - 1.0).abs() < 5.0 * (8.0 / nf).sqrt());
+        let beyond = xs.iter().filter(|&&x| x > 8.0).count() as f64;
+        let expect = nf * libm::exp(-8.0);
+        println!("exponential beyond 8: {beyond} (expect {expect:.1})");
+        assert!((beyond - expect).abs() < 5.0 * expect.sqrt());
+    }
+
+    /// Normal tail: counts beyond 3.5 (inside the ziggurat tail r ≈ 3.65 and beyond it).
+    #[test]
+    fn normal_tail_counts() {
+        let n = 4_000_000;
+        let mut rng = replica_stream(9, 0);
+        let mut beyond = [0usize; 2];
+        for _ in 0..n {
+            let x = normal(&mut rng).abs();
+            if x > 3.5 {
+                beyond[0] += 1;
+            }
+            if x > 4.0 {
+                beyond[1] += 1;
+            }
+        }
+        for (c, p) in beyond.iter().zip([4.652_581_580_710_5e-4, 6.334_248_366_623_996e-5]) {
+            let expect = n as f64 * p;
+            println!("normal tail: {c} (expect {expect:.1})");
+            assert!((*c as f64 - expect).abs() < 5.0 * expect.sqrt());
+        }
+    }
+
+    #[test]
+    fn pairs_are_distinct_and_uniform() {
+        let n = 5u32;
+        let mut rng = replica_stream(1, 0);
+        let mut counts = [[0u32; 5]; 5];
+        let draws = 200_000;
+        for _ in 0..draws {
+            let (i, j) = distinct_pair(&mut rng, n);
+            assert_ne!(i, j);
+            counts[i][j] += 1;
+        }
+        let expect = draws as f64 / 20.0;
+        let chi2: f64 = (0..5)
+            .flat_map(|i| (0..5).filter(move |&j| j != i).map(move |j| (i, j)))
+            .map(|(i, j)| (counts[i][j] as f64 - expect).powi(2) / expect)
+            .sum();
+        // 19 degrees of freedom: P(χ² > 43.8) = 0.001.
+        println!("pair χ² = {chi2:.1} (19 dof)");
+        assert!(chi2 < 43.8);
+    }
+
+    #[test]
+    fn replicas_and_seeds_give_different_streams() {
+        let a = replica_stream(1, 0).next_u64();
+        assert_ne!(a, replica_stream(1, 1).next_u64());
+        assert_ne!(a, replica_stream(2, 0).next_u64());
+        assert_eq!(a, replica_stream(1, 0).next_u64());
+    }
+}

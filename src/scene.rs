@@ -1,0 +1,301 @@
+//! Scene files: the TOML schema of DESIGN.md, `--set key=value` overrides, and
+//! validation. Unknown keys are errors; every range check names the key and the
+//! allowed values. A scene names only what its model uses.
+
+use crate::error::InputError;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    #[serde(default)]
+    pub name: String,
+    /// d = 1, 2 or 3.
+    pub dimension: usize,
+    /// Particles per replica, ≥ 2.
+    pub particles: usize,
+    /// Independent replicas, each its own random stream.
+    #[serde(default = "one")]
+    pub replicas: usize,
+    #[serde(default = "one_u64")]
+    pub seed: u64,
+    /// nσ^(d−1): sets the time unit.
+    #[serde(default = "unit")]
+    pub density: f64,
+    /// Temperature of the initial Maxwellian. Default: the first-Sonine stationary
+    /// temperature for a thermostat (short warm-up), 1 for free cooling.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_temperature: Option<f64>,
+    pub collision: CollisionSpec,
+    pub forcing: ForcingSpec,
+    #[serde(default)]
+    pub sampling: Sampling,
+}
+
+/// `[collision]`: the rule and its parameters.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(tag = "rule", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum CollisionSpec {
+    /// Smooth spheres, constant normal restitution α ∈ [0, 1].
+    Constant { alpha: f64 },
+}
+
+/// `[forcing]`: how energy is injected between collisions.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ForcingSpec {
+    /// Free cooling.
+    None,
+    /// White-noise thermostat of strength D > 0.
+    WhiteNoise { strength: f64 },
+}
+
+/// `[sampling]`: when snapshots are taken, in collisions per particle.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Sampling {
+    /// Collisions per particle before the first snapshot.
+    #[serde(default = "default_warmup")]
+    pub warmup: f64,
+    /// Snapshots per replica.
+    #[serde(default = "default_samples")]
+    pub samples: usize,
+    /// Collisions per particle between snapshots.
+    #[serde(default = "default_interval")]
+    pub interval: f64,
+    /// Bins of the c_x histogram.
+    #[serde(default = "default_bins")]
+    pub bins: usize,
+    /// The histogram covers −c_max ≤ c_x ≤ c_max.
+    #[serde(default = "default_c_max")]
+    pub c_max: f64,
+}
+
+impl Default for Sampling {
+    fn default() -> Self {
+        Sampling {
+            warmup: default_warmup(),
+            samples: default_samples(),
+            interval: default_interval(),
+            bins: default_bins(),
+            c_max: default_c_max(),
+        }
+    }
+}
+
+fn one() -> usize {
+    1
+}
+fn one_u64() -> u64 {
+    1
+}
+fn unit() -> f64 {
+    1.0
+}
+fn default_warmup() -> f64 {
+    20.0
+}
+fn default_samples() -> usize {
+    100
+}
+fn default_interval() -> f64 {
+    0.5
+}
+fn default_bins() -> usize {
+    100
+}
+fn default_c_max() -> f64 {
+    5.0
+}
+
+/// Largest number of particles per replica (indices are drawn as 32-bit words).
+pub const MAX_PARTICLES: usize = 1 << 31;
+/// Largest total of accepted collisions per replica that a scene may ask for.
+pub const MAX_COLLISIONS: f64 = 1e15;
+
+impl Scene {
+    /// Reads, overrides and validates a scene file.
+    pub fn load(path: &Path, overrides: &[String]) -> Result<Scene, InputError> {
+        let source = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| InputError::new(&source, "", format!("cannot read the scene file: {e}")))?;
+        Scene::parse(&text, &source, overrides)
+    }
+
+    /// Parses scene text; `source` names it in errors.
+    pub fn parse(text: &str, source: &str, overrides: &[String]) -> Result<Scene, InputError> {
+        let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            let line = e.span().map(|s| text[..s.start].lines().count().max(1));
+            let key = line.map(|l| format!("line {l}")).unwrap_or_default();
+            InputError::new(source, key, format!("TOML syntax error: {}", e.message()))
+        })?;
+        for o in overrides {
+            apply_override(&mut table, o)?;
+        }
+        let scene: Scene = serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+            let key = e.path().to_string();
+            let key = if key == "." { String::new() } else { key };
+            let message = e.into_inner().message().to_string();
+            InputError::new(source, key, explain(&message))
+        })?;
+        scene.validate(source)?;
+        Ok(scene)
+    }
+
+    /// Range checks that the schema cannot express. Non-finite numbers (TOML allows
+    /// `nan` and `inf`) are rejected everywhere.
+    pub fn validate(&self, source: &str) -> Result<(), InputError> {
+        let err = |key: &str, msg: String| Err(InputError::new(source, key, msg));
+        if !(1..=3).contains(&self.dimension) {
+            return err("dimension", format!("must be 1, 2 or 3 (got {})", self.dimension));
+        }
+        if !(2..=MAX_PARTICLES).contains(&self.particles) {
+            return err("particles", format!("must be in [2, {MAX_PARTICLES}] (got {})", self.particles));
+        }
+        if !(1..=1_000_000).contains(&self.replicas) {
+            return err("replicas", format!("must be in [1, 1000000] (got {})", self.replicas));
+        }
+        positive(source, "density", self.density)?;
+        if let Some(t) = self.initial_temperature {
+            positive(source, "initial_temperature", t)?;
+        }
+        match self.collision {
+            CollisionSpec::Constant { alpha } => in_range(source, "collision.alpha", alpha, 0.0, 1.0)?,
+        }
+        match self.forcing {
+            ForcingSpec::None => {}
+            ForcingSpec::WhiteNoise { strength } => positive(source, "forcing.strength", strength)?,
+        }
+        let s = &self.sampling;
+        if !s.warmup.is_finite() || s.warmup < 0.0 {
+            return err("sampling.warmup", format!("must be a finite number ≥ 0 (got {})", s.warmup));
+        }
+        positive(source, "sampling.interval", s.interval)?;
+        if !(1..=10_000_000).contains(&s.samples) {
+            return err("sampling.samples", format!("must be in [1, 10000000] (got {})", s.samples));
+        }
+        if !(1..=1_000_000).contains(&s.bins) {
+            return err("sampling.bins", format!("must be in [1, 1000000] (got {})", s.bins));
+        }
+        positive(source, "sampling.c_max", s.c_max)?;
+        let total = (s.warmup + s.samples as f64 * s.interval) * self.particles as f64 / 2.0;
+        if total > MAX_COLLISIONS {
+            return err(
+                "sampling",
+                format!("asks for {total:.3e} collisions per replica; at most {MAX_COLLISIONS:e} allowed"),
+            );
+        }
+        Ok(())
+    }
+
+    /// Accepted collisions per replica at which snapshot k (0 = end of warm-up) is taken.
+    pub fn snapshot_target(&self, k: usize) -> u64 {
+        let cpp = self.sampling.warmup + k as f64 * self.sampling.interval;
+        (cpp * self.particles as f64 / 2.0).ceil() as u64
+    }
+
+    /// Total accepted collisions per replica.
+    pub fn total_collisions(&self) -> u64 {
+        self.snapshot_target(self.sampling.samples)
+    }
+}
+
+fn positive(source: &str, key: &str, x: f64) -> Result<(), InputError> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        Err(InputError::new(source, key, format!("must be a finite number > 0 (got {x})")))
+    }
+}
+
+fn in_range(source: &str, key: &str, x: f64, lo: f64, hi: f64) -> Result<(), InputError> {
+    if x.is_finite() && (lo..=hi).contains(&x) {
+        Ok(())
+    } else {
+        Err(InputError::new(source, key, format!("must be a finite number in [{lo}, {hi}] (got {x})")))
+    }
+}
+
+/// Rewrites serde's messages for the cases users meet most.
+fn explain(message: &str) -> String {
+    if let Some(rest) = message.strip_prefix("unknown variant") {
+        format!("unknown value{rest}")
+    } else {
+        message.to_string()
+    }
+}
+
+/// Applies `key.path=value` to the parsed table. The value is read as a TOML value
+/// (`0.7`, `true`, `"x"`); anything that is not one is taken as a string.
+pub fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), InputError> {
+    let bad = |msg: &str| InputError::new("--set", assignment, msg.to_string());
+    let (key, raw) = assignment.split_once('=').ok_or_else(|| bad("expected key=value"))?;
+    let key = key.trim();
+    if key.is_empty() || key.split('.').any(str::is_empty) {
+        return Err(bad("expected a dotted key such as collision.alpha"));
+    }
+    let value: toml::Value = format!("v = {}", raw.trim())
+        .parse::<toml::Table>()
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(raw.trim().to_string()));
+    let parts: Vec<&str> = key.split('.').collect();
+    let mut current = table;
+    for part in &parts[..parts.len() - 1] {
+        let entry = current.entry(part.to_string()).or_insert_with(|| toml::Value::Table(Default::default()));
+        current = entry.as_table_mut().ok_or_else(|| bad(&format!("`{part}` is not a table")))?;
+    }
+    current.insert(parts[parts.len() - 1].to_string(), value);
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = r#"
+dimension = 2
+particles = 100
+[collision]
+rule = "constant"
+alpha = 0.8
+[forcing]
+kind = "white-noise"
+strength = 1.0
+"#;
+
+    fn parse(text: &str, overrides: &[&str]) -> Result<Scene, InputError> {
+        let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        Scene::parse(text, "s.toml", &o)
+    }
+
+    #[test]
+    fn defaults_and_overrides() {
+        let s = parse(GOOD, &["collision.alpha=0.7", "sampling.samples=3"]).unwrap();
+        assert_eq!(s.collision, CollisionSpec::Constant { alpha: 0.7 });
+        assert_eq!(s.sampling.samples, 3);
+        assert_eq!(s.replicas, 1);
+        assert_eq!(s.density, 1.0);
+    }
+
+    #[test]
+    fn errors_name_the_key() {
+        let cases: [(&str, &[&str], &str); 6] = [
+            (GOOD, &["collision.alpha=1.5"], "collision.alpha"),
+            (GOOD, &["collision.alpha=nan"], "collision.alpha"),
+            (GOOD, &["collision.alpah=0.5"], "collision"),
+            (GOOD, &["forcing.strength=-1"], "forcing.strength"),
+            (GOOD, &["dimension=4"], "dimension"),
+            (GOOD, &["collision.rule=\"bogus\""], "collision"),
+        ];
+        for (text, o, key) in cases {
+            let e = parse(text, o).unwrap_err();
+            println!("{e}");
+            assert!(e.key.starts_with(key), "{e}");
+            assert!(!e.to_string().contains('\n'));
+        }
+        let e = parse("dimension = = 2", &[]).unwrap_err();
+        assert_eq!(e.key, "line 1");
+    }
+}

@@ -1,0 +1,163 @@
+//! Analytic results the simulation is checked against (PHYSICS.md §6).
+//!
+//! This module depends on nothing but maths: an expectation is never computed by
+//! the code it checks. Every function names its source.
+
+use statrs::function::gamma::gamma;
+use std::f64::consts::PI;
+
+/// β_d = π^((d−1)/2)/Γ((d+1)/2): the angular integral of (ĝ·σ̂)⁺ (1, 2, π).
+pub fn beta(d: usize) -> f64 {
+    libm::pow(PI, (d as f64 - 1.0) / 2.0) / gamma((d as f64 + 1.0) / 2.0)
+}
+
+/// c_d = 2π^((d−1)/2)/(d Γ(d/2)) of the Maxwellian cooling rate (2/√π, √π, 4√π/3).
+pub fn cooling_constant(d: usize) -> f64 {
+    2.0 * libm::pow(PI, (d as f64 - 1.0) / 2.0) / (d as f64 * gamma(d as f64 / 2.0))
+}
+
+/// First-Sonine a2 of the white-noise steady state (van Noije & Ernst, Granular
+/// Matter 1, 57, 1998): 16(1−α)(1−2α²) / (73 + 56d − 24dα − 105α + 30(1−α)α²).
+pub fn a2_heated(alpha: f64, d: usize) -> f64 {
+    let d = d as f64;
+    16.0 * (1.0 - alpha) * (1.0 - 2.0 * alpha * alpha)
+        / (73.0 + 56.0 * d - 24.0 * d * alpha - 105.0 * alpha + 30.0 * (1.0 - alpha) * alpha * alpha)
+}
+
+/// First-Sonine a2 of the homogeneous cooling state (van Noije & Ernst 1998):
+/// 16(1−α)(1−2α²) / (9 + 24d − (41 − 8d)α + 30(1−α)α²).
+pub fn a2_cooling(alpha: f64, d: usize) -> f64 {
+    let d = d as f64;
+    16.0 * (1.0 - alpha) * (1.0 - 2.0 * alpha * alpha)
+        / (9.0 + 24.0 * d - (41.0 - 8.0 * d) * alpha + 30.0 * (1.0 - alpha) * alpha * alpha)
+}
+
+/// ζ/(nσ^(d−1)√T) = c_d(1−α²)(1 + 3a2/16): the cooling rate with its first Sonine
+/// correction (van Noije & Ernst 1998).
+pub fn reduced_cooling_rate(alpha: f64, d: usize, a2: f64) -> f64 {
+    cooling_constant(d) * (1.0 - alpha * alpha) * (1.0 + 3.0 * a2 / 16.0)
+}
+
+/// Stationary temperature of the white-noise thermostat from 2D = ζ(T)T:
+/// T_st = [2D / (nσ^(d−1) c_d(1−α²)(1 + 3a2/16))]^(2/3).
+pub fn stationary_temperature(strength: f64, alpha: f64, d: usize, density: f64, a2: f64) -> f64 {
+    libm::pow(2.0 * strength / (density * reduced_cooling_rate(alpha, d, a2)), 2.0 / 3.0)
+}
+
+/// Collision frequency per particle, ν = [2π^((d−1)/2)/Γ(d/2)] nσ^(d−1)√T (1 − a2/16)
+/// (PHYSICS.md §6, derived; the Maxwellian value for a2 = 0).
+pub fn collision_frequency(temperature: f64, d: usize, density: f64, a2: f64) -> f64 {
+    2.0 * libm::pow(PI, (d as f64 - 1.0) / 2.0) / gamma(d as f64 / 2.0)
+        * density
+        * temperature.sqrt()
+        * (1.0 - a2 / 16.0)
+}
+
+/// Haff's law T(t) = T₀/(1 + ζ(T₀)t/2)², with ζ(T₀) = reduced rate × n√T₀.
+pub fn haff_temperature(t: f64, t0: f64, alpha: f64, d: usize, density: f64, a2: f64) -> f64 {
+    let zeta0 = reduced_cooling_rate(alpha, d, a2) * density * t0.sqrt();
+    t0 / ((1.0 + 0.5 * zeta0 * t) * (1.0 + 0.5 * zeta0 * t))
+}
+
+/// Free-cooling decay of ln T per collision per particle τ (dτ/dt = ν):
+/// −d ln T/dτ = ζ/ν = (1−α²)/d × (1 + 3a2/16)/(1 − a2/16).
+pub fn cooling_per_collision(alpha: f64, d: usize, a2: f64) -> f64 {
+    (1.0 - alpha * alpha) / d as f64 * (1.0 + 3.0 * a2 / 16.0) / (1.0 - a2 / 16.0)
+}
+
+/// First Sonine approximation of the marginal of one component, c = v/√(2T):
+/// P(c) = π^(−1/2) e^(−c²) [1 + a2 (c⁴/2 − 3c²/2 + 3/8)].
+pub fn sonine_marginal(c: f64, a2: f64) -> f64 {
+    let c2 = c * c;
+    libm::exp(-c2) / PI.sqrt() * (1.0 + a2 * (0.5 * c2 * c2 - 1.5 * c2 + 0.375))
+}
+
+/// Gaussian reference of the rescaled marginal, π^(−1/2) e^(−c²).
+pub fn gaussian_marginal(c: f64) -> f64 {
+    sonine_marginal(c, 0.0)
+}
+
+/// Coefficient A of the white-noise high-energy tail P(c) ~ exp(−A c^(3/2)):
+/// A = (2/3)·2^(3/4)·√(2β_d / (c_d(1−α²)(1 + 3a2/16))) (van Noije & Ernst 1998; PHYSICS.md §6).
+pub fn thermostat_tail_coefficient(alpha: f64, d: usize, a2: f64) -> f64 {
+    2.0 / 3.0 * libm::pow(2.0, 0.75) * (2.0 * beta(d) / reduced_cooling_rate(alpha, d, a2)).sqrt()
+}
+
+/// Coefficient A of the free-cooling tail P(c) ~ exp(−A c):
+/// A(1−α²) = √2 dΓ(d/2)/Γ((d+1)/2) (PHYSICS.md §6, derived).
+pub fn cooling_tail_coefficient(alpha: f64, d: usize) -> f64 {
+    let df = d as f64;
+    2f64.sqrt() * df * gamma(df / 2.0) / gamma((df + 1.0) / 2.0) / (1.0 - alpha * alpha)
+}
+
+/// The normalised stretched exponential A exp(−β|c|^ν) with ⟨c²⟩ = 1/2:
+/// β = (2Γ(3/ν)/Γ(1/ν))^(ν/2), A = νβ^(1/ν)/(2Γ(1/ν)). Returns (A, β).
+pub fn stretched_exponential(nu: f64) -> (f64, f64) {
+    let b = libm::pow(2.0 * gamma(3.0 / nu) / gamma(1.0 / nu), nu / 2.0);
+    let a = nu * libm::pow(b, 1.0 / nu) / (2.0 * gamma(1.0 / nu));
+    (a, b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The values quoted in PHYSICS.md §6, to the digits quoted there.
+    #[test]
+    fn quoted_values() {
+        let cases = [
+            (a2_heated(0.5, 2), 0.0356),
+            (a2_heated(0.8, 2), -0.0135),
+            (a2_heated(0.9, 2), -0.0200),
+            (a2_heated(0.5, 3), 0.0256),
+            (a2_heated(0.9, 3), -0.0118),
+            (a2_heated(0.5, 1), 0.0586),
+            (a2_heated(0.9, 1), -0.0647),
+            (a2_cooling(0.8, 2), -0.0219),
+            (a2_cooling(0.8, 3), -0.0126),
+            (a2_heated(1.0 - 1e-12, 1), -16.0 / 159.0),
+        ];
+        for (got, want) in cases {
+            assert!((got - want).abs() < 6e-5, "{got} vs {want}");
+        }
+        assert!((beta(3) - PI).abs() < 1e-12 && (beta(2) - 2.0).abs() < 1e-12);
+        assert!((cooling_constant(1) - 2.0 / PI.sqrt()).abs() < 1e-12);
+        assert!((cooling_constant(2) - PI.sqrt()).abs() < 1e-12);
+        assert!((cooling_constant(3) - 4.0 * PI.sqrt() / 3.0).abs() < 1e-12);
+        assert!((thermostat_tail_coefficient(0.9, 2, a2_heated(0.9, 2)) - 3.9).abs() < 0.05);
+        let (a, b) = stretched_exponential(1.5);
+        assert!((b - 1.3398).abs() < 1e-4 && (a - 0.6731).abs() < 1e-4);
+        assert!((cooling_tail_coefficient(0.0, 2) - 3.19).abs() < 0.01);
+        assert!((cooling_tail_coefficient(0.0, 3) - 3.76).abs() < 0.01);
+        // Both a2 vanish at 1/√2 in every dimension.
+        for d in 1..=3 {
+            assert!(a2_heated(0.5f64.sqrt(), d).abs() < 1e-15);
+            assert!(a2_cooling(0.5f64.sqrt(), d).abs() < 1e-15);
+        }
+    }
+
+    /// ζ0/ν = (1−α²)/d for a Maxwellian, independently of the constants' forms.
+    #[test]
+    fn cooling_rate_over_collision_frequency() {
+        for d in 1..=3 {
+            let r = reduced_cooling_rate(0.7, d, 0.0) / collision_frequency(1.0, d, 1.0, 0.0);
+            assert!((r - 0.51 / d as f64).abs() < 1e-12);
+        }
+    }
+
+    /// The Sonine marginal is normalised and has ⟨c²⟩ = 1/2 for any a2 (trapezoid rule).
+    #[test]
+    fn sonine_marginal_moments() {
+        let h = 1e-3;
+        for a2 in [-0.1, 0.0, 0.05] {
+            let (mut m0, mut m2) = (0.0, 0.0);
+            for k in -8000..=8000 {
+                let c = k as f64 * h;
+                let p = sonine_marginal(c, a2);
+                m0 += p * h;
+                m2 += c * c * p * h;
+            }
+            assert!((m0 - 1.0).abs() < 1e-9 && (m2 - 0.5).abs() < 1e-9);
+        }
+    }
+}
