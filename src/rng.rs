@@ -92,6 +92,28 @@ pub fn exponential(rng: &mut Stream) -> f64 {
     EXPONENTIAL_ZIGGURAT.sample(rng)
 }
 
+/// Gamma(shape, 1) deviate for shape ≥ 1 (Marsaglia & Tsang, ACM TOMS 26(3), 2000):
+/// with d = shape − 1/3, c = 1/√(9d), x ~ N(0,1), v = (1 + cx)³, accept dv when
+/// ln u < x²/2 + d − dv + d ln v. Exact; about one normal and one uniform per draw.
+/// The sum of k standard exponentials is Gamma(k, 1).
+pub fn gamma(rng: &mut Stream, shape: f64) -> f64 {
+    debug_assert!(shape >= 1.0);
+    let d = shape - 1.0 / 3.0;
+    let c = 1.0 / (9.0 * d).sqrt();
+    loop {
+        let x = normal(rng);
+        let v = 1.0 + c * x;
+        if v <= 0.0 {
+            continue;
+        }
+        let v = v * v * v;
+        let u = uniform_open(rng);
+        if libm::log(u) < 0.5 * x * x + d - d * v + d * libm::log(v) {
+            return d * v;
+        }
+    }
+}
+
 /// Layer tables of a ziggurat for a monotone decreasing density f on [0, ∞)
 /// (Marsaglia & Tsang, J. Stat. Softw. 5(8), 2000; the one-word variant of
 /// Doornik, "An improved ziggurat method", 2005, as in `rand_distr`).
@@ -270,6 +292,24 @@ mod tests {
             let expect = n as f64 * p;
             println!("normal tail: {c} (expect {expect:.1})");
             assert!((*c as f64 - expect).abs() < 5.0 * expect.sqrt());
+        }
+    }
+
+    /// Gamma(k): mean k, variance k (stderr of the sample variance ≈ k√(2/n) for
+    /// large k); for k = 1 it is Exp(1).
+    #[test]
+    fn gamma_moments() {
+        let mut rng = replica_stream(10, 0);
+        for k in [1.0, 3.0, 1e4, 1e8] {
+            let n = 200_000;
+            let xs: Vec<f64> = (0..n).map(|_| gamma(&mut rng, k)).collect();
+            let nf = n as f64;
+            let m = xs.iter().sum::<f64>() / nf;
+            let v = xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / nf;
+            println!("gamma({k}): mean {m:.4} var {v:.4}");
+            assert!((m - k).abs() < 5.0 * (k / nf).sqrt());
+            // Var of the sample variance: (μ4 − σ⁴)/n = (2k² + 6k)/n.
+            assert!((v - k).abs() < 5.0 * ((2.0 * k * k + 6.0 * k) / nf).sqrt());
         }
     }
 

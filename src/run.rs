@@ -34,7 +34,7 @@ where
     Dim<D>: Geometry + ImpactSampler<D>,
 {
     match (&scene.collision, &scene.forcing) {
-        (CollisionSpec::Constant { alpha }, ForcingSpec::None) => {
+        (CollisionSpec::Constant { alpha }, ForcingSpec::None {}) => {
             run_model::<_, _, D>(scene, Constant { alpha: *alpha }, FreeCooling, progress)
         }
         (CollisionSpec::Constant { alpha }, ForcingSpec::WhiteNoise { strength }) => {
@@ -139,7 +139,7 @@ pub fn predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> {
             }
             out.push(("dissipation_rate", d as f64 * strength, "= injection d·D in the steady state (exact)"));
         }
-        (CollisionSpec::Constant { alpha }, ForcingSpec::None) => {
+        (CollisionSpec::Constant { alpha }, ForcingSpec::None {}) => {
             let a2 = theory::a2_cooling(*alpha, d);
             out.push(("a2", a2, "first Sonine, homogeneous cooling state (van Noije & Ernst 1998)"));
             out.push(("kurtosis", 3.0 * a2, "3·a2 (isotropic)"));
@@ -180,7 +180,7 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
             );
             observables.insert("dissipation_rate", observe::dissipation_rate(&recorders));
         }
-        ForcingSpec::None => {
+        ForcingSpec::None {} => {
             observables.insert("reduced_cooling_rate", observe::reduced_cooling_rate(&recorders, scene.density));
             trajectory = Some(observe::trajectory(&recorders));
         }

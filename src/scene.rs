@@ -45,8 +45,8 @@ pub enum CollisionSpec {
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum ForcingSpec {
-    /// Free cooling.
-    None,
+    /// Free cooling. (A struct variant, so that stray keys are rejected.)
+    None {},
     /// White-noise thermostat of strength D > 0.
     WhiteNoise { strength: f64 },
 }
@@ -164,7 +164,7 @@ impl Scene {
             CollisionSpec::Constant { alpha } => in_range(source, "collision.alpha", alpha, 0.0, 1.0)?,
         }
         match self.forcing {
-            ForcingSpec::None => {}
+            ForcingSpec::None {} => {}
             ForcingSpec::WhiteNoise { strength } => positive(source, "forcing.strength", strength)?,
         }
         let s = &self.sampling;

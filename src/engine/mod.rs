@@ -198,7 +198,10 @@ where
         self.particles.bytes_per_particle()
     }
 
-    /// Runs until `target` accepted collisions in total. No allocation.
+    /// Runs until `target` accepted collisions in total. No allocation. For forcings
+    /// that are not lazy the random stream consumed depends on where calls end (each
+    /// end draws the elapsed time), so bit-reproducibility holds for a fixed schedule
+    /// of calls, as the replica driver and checkpoints use.
     pub fn run_collisions(&mut self, target: u64) {
         let n = self.particles.len();
         let rate_per_gmax = 0.5 * n as f64 * self.density * <Dim<D> as Geometry>::BETA * self.scale;
@@ -209,7 +212,13 @@ where
         let mut mean_wait = 1.0 / (rate_per_gmax * bound);
         let mut candidates = counters.candidates;
         let mut collisions = counters.collisions;
-        let mut dissipated = 0.0;
+        // Continued in one chain across calls, so that chunking changes no bit.
+        let mut dissipated = counters.dissipated;
+        let scale2 = self.scale * self.scale;
+        // Without a lazy forcing no particle needs the time of a candidate: the time
+        // of a run of k candidates at one rate is drawn at once as Gamma(k)/Λ (the sum
+        // of k exponential waits), when the rate changes and at the end of the call.
+        let mut untimed = 0u64;
         while collisions < target {
             let slot = &mut pending[candidates as usize % LOOKAHEAD];
             let (i, j) = (slot.0 as usize, slot.1 as usize);
@@ -217,19 +226,19 @@ where
             *slot = (a as u32, b as u32);
             prefetch(&particles.velocity[a]);
             prefetch(&particles.velocity[b]);
+            candidates += 1;
             if F::LAZY {
                 prefetch(&particles.clock[a]);
                 prefetch(&particles.clock[b]);
-            }
-            t += rng::exponential(rng) * mean_wait;
-            candidates += 1;
-            if F::LAZY {
+                t += rng::exponential(rng) * mean_wait;
                 let dt = t - particles.clock[i];
                 forcing.advance(&mut particles.velocity[i], dt, rng);
                 particles.clock[i] = t;
                 let dt = t - particles.clock[j];
                 forcing.advance(&mut particles.velocity[j], dt, rng);
                 particles.clock[j] = t;
+            } else {
+                untimed += 1;
             }
             let (vi, vj) = (&particles.velocity[i], &particles.velocity[j]);
             let mut g = [0.0; D];
@@ -245,20 +254,27 @@ where
             if g2 > bound2 {
                 counters.majorant_exceedances += 1;
                 counters.worst_exceedance = counters.worst_exceedance.max(g_norm / bound);
+                if untimed > 0 {
+                    t += rng::gamma(rng, untimed as f64) * mean_wait;
+                    untimed = 0;
+                }
                 bound = MAJORANT_SAFETY * g_norm;
                 bound2 = bound * bound;
                 mean_wait = 1.0 / (rate_per_gmax * bound);
             }
             let (sigma, g_normal) = Dim::<D>::impact(rng, &g, g_norm);
             let outcome = rule.collide(particles, i, j, &sigma, g_normal, rng);
-            dissipated -= outcome.delta_energy;
+            dissipated -= outcome.delta_energy * scale2;
             collisions += 1;
+        }
+        if untimed > 0 {
+            t += rng::gamma(rng, untimed as f64) * mean_wait;
         }
         *time = t;
         *g_max = bound;
         counters.candidates = candidates;
         counters.collisions = collisions;
-        counters.dissipated += dissipated * self.scale * self.scale;
+        counters.dissipated = dissipated;
     }
 
     /// Brings every particle of a lazily forced run up to the present time.

@@ -1,0 +1,198 @@
+//! The command line as a user meets it: the JSON contract of DESIGN.md, `check`,
+//! `theory`, `--out`, and every bad-input case (exit status 2, at most three lines
+//! on stderr naming the file and the key, no panic, no output file).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn granular(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_granular")).args(args).output().expect("binary runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("granular-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+const SMALL: &str = r#"
+name = "small"
+dimension = 2
+particles = 400
+replicas = 2
+seed = 3
+[collision]
+rule = "constant"
+alpha = 0.8
+[forcing]
+kind = "white-noise"
+strength = 1.0
+[sampling]
+warmup = 3.0
+samples = 8
+interval = 0.5
+"#;
+
+fn write_scene(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.display().to_string()
+}
+
+#[test]
+fn json_contract() {
+    let dir = scratch("json");
+    let scene = write_scene(&dir, "small.toml", SMALL);
+    let out = granular(&["run", &scene, "--json", "--set", "collision.alpha=0.75"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is exactly one JSON document");
+    for key in [
+        "scene",
+        "seed",
+        "replicas",
+        "particles",
+        "dimension",
+        "collisions",
+        "collisions_per_particle",
+        "wall_seconds",
+        "digest",
+        "observables",
+        "theory",
+        "histograms",
+        "diagnostics",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(v["scene"]["collision"]["alpha"], 0.75, "overrides are applied to the scene as run");
+    let digest = v["digest"].as_str().unwrap();
+    assert!(digest.len() == 16 && digest.chars().all(|c| c.is_ascii_hexdigit()));
+    for k in ["temperature", "a2", "kurtosis", "injection_rate", "dissipation_rate"] {
+        let o = &v["observables"][k];
+        assert!(o["mean"].is_f64() && o["stderr"].is_f64(), "{k}: {o}");
+    }
+    assert_eq!(v["observables"]["injection_rate"]["mean"], 2.0);
+    let h = &v["histograms"]["c_x"];
+    let bins = h["density"].as_array().unwrap().len();
+    assert_eq!(h["edges"].as_array().unwrap().len(), bins + 1);
+    assert_eq!(h["stderr"].as_array().unwrap().len(), bins);
+    assert!(v["diagnostics"]["majorant_exceedances"].is_u64());
+    assert!(v["diagnostics"]["rescalings"].is_u64());
+    assert!(v["theory"]["a2"].is_f64() && v["theory"]["temperature"].is_f64());
+    // Same seed, same digest, through the CLI and with another thread count.
+    let again = granular(&["run", &scene, "--json", "--set", "collision.alpha=0.75", "--threads", "1"]);
+    let w: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
+    assert_eq!(v["digest"], w["digest"]);
+}
+
+#[test]
+fn free_cooling_reports_trajectory_in_physical_units() {
+    let dir = scratch("cooling");
+    let text = SMALL.replace("kind = \"white-noise\"\nstrength = 1.0", "kind = \"none\"");
+    let scene = write_scene(&dir, "cool.toml", &text);
+    let out = granular(&["run", &scene, "--json", "--set", "sampling.samples=40"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let t = v["trajectory"]["temperature"].as_array().unwrap();
+    let first = t[0].as_f64().unwrap();
+    let last = t[t.len() - 1].as_f64().unwrap();
+    // 20 collisions per particle at α = 0.8 in 2D cool by about exp(−0.18·20) ≈ 0.03.
+    assert!(last < 0.1 * first, "T falls from {first} to {last}");
+    assert!(v["diagnostics"]["rescalings"].as_u64().unwrap() > 0);
+    assert!(v["observables"].get("temperature").is_none(), "no stationary temperature in free cooling");
+    assert!(v["observables"]["reduced_cooling_rate"]["mean"].is_f64());
+}
+
+#[test]
+fn summary_check_theory_and_out() {
+    let dir = scratch("summary");
+    let scene = write_scene(&dir, "small.toml", SMALL);
+    let out = granular(&["run", &scene]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("a2") && text.contains("digest") && text.contains("±"), "{text}");
+    assert!(out.stderr.is_empty(), "no progress bar when stderr is not a terminal");
+
+    let out = granular(&["check", &scene]);
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("ok:"));
+
+    let out = granular(&["theory", &scene, "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!((v["a2"].as_f64().unwrap() - granular::theory::a2_heated(0.8, 2)).abs() < 1e-15);
+
+    let target = dir.join("results");
+    let out = granular(&["run", &scene, "--out", target.to_str().unwrap(), "--json"]);
+    assert!(out.status.success());
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(target.join("report.json")).unwrap()).unwrap();
+    let printed: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(written["digest"], printed["digest"]);
+    assert!(target.join("summary.txt").exists());
+    let leftovers: Vec<_> = std::fs::read_dir(&target)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}
+
+/// Each case: scene text (or none for a missing file), extra arguments, and words
+/// the one-line error must contain.
+#[test]
+fn bad_input_exits_2_with_a_clear_message() {
+    let dir = scratch("bad");
+    let cases: Vec<(&str, String, Vec<&str>, Vec<&str>)> = vec![
+        ("syntax", "dimension = = 2".into(), vec![], vec!["line 1", "TOML"]),
+        ("nan", SMALL.replace("alpha = 0.8", "alpha = nan"), vec![], vec!["collision.alpha", "[0, 1]"]),
+        ("inf", SMALL.replace("strength = 1.0", "strength = inf"), vec![], vec!["forcing.strength", "> 0"]),
+        ("alpha-high", SMALL.replace("alpha = 0.8", "alpha = 1.2"), vec![], vec!["collision.alpha", "[0, 1]"]),
+        ("alpha-low", SMALL.into(), vec!["--set", "collision.alpha=-0.1"], vec!["collision.alpha"]),
+        ("n-small", SMALL.replace("particles = 400", "particles = 1"), vec![], vec!["particles", "[2,"]),
+        ("n-negative", SMALL.replace("particles = 400", "particles = -5"), vec![], vec!["particles"]),
+        ("dimension", SMALL.replace("dimension = 2", "dimension = 4"), vec![], vec!["dimension", "1, 2 or 3"]),
+        ("strength", SMALL.replace("strength = 1.0", "strength = -1.0"), vec![], vec!["forcing.strength", "> 0"]),
+        ("rule", SMALL.replace("rule = \"constant\"", "rule = \"sticky\""), vec![], vec!["collision.rule", "sticky", "constant"]),
+        ("forcing", SMALL.replace("kind = \"white-noise\"", "kind = \"shaker\""), vec![], vec!["forcing.kind", "shaker", "white-noise"]),
+        ("unknown-key", SMALL.replace("seed = 3", "seed = 3\ncolour = \"red\""), vec![], vec!["colour"]),
+        ("unknown-nested", SMALL.replace("alpha = 0.8", "alpha = 0.8\nbeta = 1"), vec![], vec!["collision", "beta"]),
+        ("stray-key", SMALL.replace("kind = \"white-noise\"", "kind = \"none\""), vec![], vec!["forcing", "strength"]),
+        ("type", SMALL.replace("particles = 400", "particles = \"many\""), vec![], vec!["particles"]),
+        ("missing-key", SMALL.replace("alpha = 0.8", ""), vec![], vec!["collision", "alpha"]),
+        ("bad-set", SMALL.into(), vec!["--set", "collision.alpha"], vec!["--set", "key=value"]),
+        ("samples", SMALL.into(), vec!["--set", "sampling.samples=0"], vec!["sampling.samples"]),
+        ("interval", SMALL.into(), vec!["--set", "sampling.interval=0"], vec!["sampling.interval"]),
+        ("threads", SMALL.into(), vec!["--threads", "0"], vec!["--threads"]),
+        ("missing-file", String::new(), vec![], vec!["cannot read", "does-not-exist.toml"]),
+    ];
+    for (name, text, extra, words) in cases {
+        let path = if name == "missing-file" {
+            dir.join("does-not-exist.toml").display().to_string()
+        } else {
+            write_scene(&dir, &format!("{name}.toml"), &text)
+        };
+        let out_dir = dir.join(format!("out-{name}"));
+        let mut args = vec!["run", path.as_str(), "--out", out_dir.to_str().unwrap()];
+        args.extend(extra.iter());
+        let out = granular(&args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        println!("{name}: {}", stderr.trim_end());
+        assert_eq!(out.status.code(), Some(2), "{name}: {stderr}");
+        assert!(stderr.lines().count() <= 3, "{name}: too long: {stderr}");
+        assert!(!stderr.contains("panicked"), "{name}: {stderr}");
+        if name != "bad-set" && name != "threads" {
+            assert!(stderr.contains(&path), "{name}: the message names the file: {stderr}");
+        }
+        for w in words {
+            assert!(stderr.contains(w), "{name}: expected `{w}` in: {stderr}");
+        }
+        assert!(out.stdout.is_empty(), "{name}: nothing on stdout");
+        assert!(!out_dir.join("report.json").exists(), "{name}: no output file");
+        // `check` rejects the same input the same way.
+        let mut check = vec!["check", path.as_str()];
+        check.extend(extra.iter().filter(|a| **a != "--threads" && **a != "0"));
+        if name != "threads" {
+            assert_eq!(granular(&check).status.code(), Some(2), "{name}: check");
+        }
+    }
+}
