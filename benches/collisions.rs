@@ -4,7 +4,7 @@
 //! speed ratio. Run: `cargo bench --bench collisions`. Throughput is reported in
 //! collisions (elements) per second; bytes per particle are printed once per case.
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
 use granular::collision::{CollisionRule, Constant};
 use granular::engine::{Engine, EngineConfig};
 use granular::forcing::{Forcing, FreeCooling, WhiteNoise};
@@ -14,8 +14,12 @@ use std::time::{Duration, Instant};
 
 const SIZES: [usize; 3] = [10_000, 100_000, 1_000_000];
 
-/// Times `iters` batches of N/2 collisions (one per particle) on a warmed engine.
-fn bench_engine<R, F, const D: usize>(c: &mut Criterion, name: &str, rule: R, forcing: F)
+/// Times one collision per particle (N/2 collisions and a maintenance pass) on a copy
+/// of an engine prepared two collisions per particle after a Maxwellian start at
+/// `initial_temperature`. Every iteration starts from the same prepared state, so a
+/// gas that drifts (free cooling of rods can cluster in velocity over hundreds of
+/// collisions per particle) does not change what is measured.
+fn bench_engine<R, F, const D: usize>(c: &mut Criterion, name: &str, rule: R, forcing: F, initial_temperature: f64)
 where
     R: CollisionRule<D>,
     F: Forcing,
@@ -24,43 +28,44 @@ where
     let mut group = c.benchmark_group(name);
     group.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(3));
     for n in SIZES {
-        let config = EngineConfig { particles: n, density: 1.0, initial_temperature: 1.0 };
-        let mut engine = Engine::<R, F, D>::new(rule.clone(), forcing.clone(), config, replica_stream(1, 0));
-        // Two collisions per particle to leave the initial Maxwellian.
+        let config = EngineConfig { particles: n, density: 1.0, initial_temperature };
+        let mut prepared = Engine::<R, F, D>::new(rule.clone(), forcing.clone(), config, replica_stream(1, 0));
         for _ in 0..4 {
-            let target = engine.counters().collisions + n as u64 / 2;
-            engine.run_collisions(target);
-            engine.maintain();
+            let target = prepared.counters().collisions + n as u64 / 2;
+            prepared.run_collisions(target);
+            prepared.maintain();
         }
-        eprintln!("{name}/{n}: {} bytes per particle", engine.bytes_per_particle());
+        eprintln!("{name}/{n}: {} bytes per particle", prepared.bytes_per_particle());
         let batch = n as u64 / 2;
+        let start = prepared.counters().collisions;
         group.throughput(Throughput::Elements(batch));
         group.bench_function(BenchmarkId::from_parameter(n), |b| {
-            b.iter_custom(|iters| {
-                let start = Instant::now();
-                for _ in 0..iters {
-                    let target = engine.counters().collisions + batch;
-                    engine.run_collisions(target);
+            b.iter_batched_ref(
+                || prepared.clone(),
+                |engine| {
+                    engine.run_collisions(start + batch);
                     engine.maintain();
-                }
-                start.elapsed()
-            })
+                },
+                BatchSize::LargeInput,
+            )
         });
     }
     group.finish();
 }
 
 fn engines(c: &mut Criterion) {
-    let rule = Constant { alpha: 0.5 };
-    // With white noise the gas is near its steady state T_st(α = 0.5, D = 1) ≈ 1.2,
-    // close to the initial T = 1: the benchmark measures the stationary loop.
+    let alpha = 0.5;
+    let rule = Constant { alpha };
     let noise = WhiteNoise { strength: 1.0 };
-    bench_engine::<_, _, 1>(c, "constant_free_1d", rule, FreeCooling);
-    bench_engine::<_, _, 2>(c, "constant_free_2d", rule, FreeCooling);
-    bench_engine::<_, _, 3>(c, "constant_free_3d", rule, FreeCooling);
-    bench_engine::<_, _, 1>(c, "constant_white_1d", rule, noise);
-    bench_engine::<_, _, 2>(c, "constant_white_2d", rule, noise);
-    bench_engine::<_, _, 3>(c, "constant_white_3d", rule, noise);
+    // The thermostat starts at its first-Sonine stationary temperature: the
+    // benchmark measures the stationary loop.
+    let t_st = |d| granular::theory::stationary_temperature(1.0, alpha, d, 1.0, granular::theory::a2_heated(alpha, d));
+    bench_engine::<_, _, 1>(c, "constant_free_1d", rule, FreeCooling, 1.0);
+    bench_engine::<_, _, 2>(c, "constant_free_2d", rule, FreeCooling, 1.0);
+    bench_engine::<_, _, 3>(c, "constant_free_3d", rule, FreeCooling, 1.0);
+    bench_engine::<_, _, 1>(c, "constant_white_1d", rule, noise, t_st(1));
+    bench_engine::<_, _, 2>(c, "constant_white_2d", rule, noise, t_st(2));
+    bench_engine::<_, _, 3>(c, "constant_white_3d", rule, noise, t_st(3));
 }
 
 /// The minimal loop of PHYSICS.md §8 in 2D: strict majorant 2·max|v| (raised when a

@@ -14,7 +14,7 @@ pub struct Checkpoint {
     pub dimension: usize,
     pub density: f64,
     pub time: f64,
-    pub scale: f64,
+    pub log_scale: f64,
     pub g_max: f64,
     pub pending: Vec<(u32, u32)>,
     pub counters: Counters,
@@ -39,7 +39,7 @@ where
             dimension: D,
             density: self.density,
             time: self.time,
-            scale: self.scale,
+            log_scale: self.log_scale,
             g_max: self.g_max,
             pending: self.pending.to_vec(),
             counters: self.counters,
@@ -79,7 +79,7 @@ where
             rng: c.rng.clone(),
             density: c.density,
             time: c.time,
-            scale: c.scale,
+            log_scale: c.log_scale,
             g_max: c.g_max,
             pending: c.pending.clone().try_into().ok()?,
             counters: c.counters,
@@ -98,7 +98,7 @@ impl Checkpoint {
     pub fn digest(&self) -> u64 {
         let mut h = Fnv::new();
         h.u64(self.dimension as u64);
-        for x in [self.density, self.time, self.scale, self.g_max] {
+        for x in [self.density, self.time, self.log_scale, self.g_max] {
             h.f64(x);
         }
         let c = &self.counters;

@@ -113,8 +113,9 @@ where
     density: f64,
     /// Physical time.
     time: f64,
-    /// Physical velocity = scale × stored velocity (always 1 unless F::SCALE_FREE).
-    scale: f64,
+    /// ln(physical velocity / stored velocity): 0 unless F::SCALE_FREE. Kept as a
+    /// logarithm so that a gas cooled by hundreds of decades stays representable.
+    log_scale: f64,
     /// Running majorant of the stored relative speed |g|.
     g_max: f64,
     /// The pairs of the next `LOOKAHEAD` candidates, drawn ahead so that their memory
@@ -127,9 +128,9 @@ where
 /// What observables may read of an engine: velocities brought up to the present,
 /// and its clocks and counters.
 pub struct Snapshot<'a, const D: usize> {
-    /// Stored velocities; physical velocity = `scale` × stored.
+    /// Stored velocities; physical velocity = exp(`log_scale`) × stored.
     pub velocity: &'a [[f64; D]],
-    pub scale: f64,
+    pub log_scale: f64,
     pub time: f64,
     pub counters: Counters,
 }
@@ -173,7 +174,7 @@ where
             rng,
             density: config.density,
             time: 0.0,
-            scale: 1.0,
+            log_scale: 0.0,
             g_max: 0.0,
             pending,
             counters: Counters::default(),
@@ -204,7 +205,8 @@ where
     /// of calls, as the replica driver and checkpoints use.
     pub fn run_collisions(&mut self, target: u64) {
         let n = self.particles.len();
-        let rate_per_gmax = 0.5 * n as f64 * self.density * <Dim<D> as Geometry>::BETA * self.scale;
+        let scale = libm::exp(self.log_scale);
+        let rate_per_gmax = 0.5 * n as f64 * self.density * <Dim<D> as Geometry>::BETA * scale;
         let Engine { rule, forcing, particles, rng, time, g_max, pending, counters, .. } = self;
         let mut t = *time;
         let mut bound = *g_max;
@@ -214,7 +216,7 @@ where
         let mut collisions = counters.collisions;
         // Continued in one chain across calls, so that chunking changes no bit.
         let mut dissipated = counters.dissipated;
-        let scale2 = self.scale * self.scale;
+        let scale2 = scale * scale;
         // Without a lazy forcing no particle needs the time of a candidate: the time
         // of a run of k candidates at one rate is drawn at once as Gamma(k)/Λ (the sum
         // of k exponential waits), when the rate changes and at the end of the call.
@@ -289,11 +291,19 @@ where
         }
     }
 
-    /// Between runs of collisions: renormalise a scale-free run whose stored
-    /// temperature has left the band, and reset the majorant to
-    /// `MAJORANT_SAFETY` × 2 max|v − V| of the stored velocities, which bounds every
-    /// pair's |g| at this instant (it lowers the bound as a free gas cools).
+    /// Between runs of collisions: move to the centre-of-mass frame (a Galilean
+    /// shift, which changes no relative velocity and no observable, and keeps the
+    /// rounding of stored velocities relative to their spread), renormalise a
+    /// scale-free run whose stored temperature has left the band, and reset the
+    /// majorant to 2 max|v − V|, which bounds every pair's |g| at this instant (it
+    /// lowers the bound as a free gas cools).
     pub fn maintain(&mut self) {
+        let mean = mean_velocity(&self.particles.velocity);
+        for v in self.particles.velocity.iter_mut() {
+            for k in 0..D {
+                v[k] -= mean[k];
+            }
+        }
         if F::SCALE_FREE {
             let t = stored_temperature(&self.particles.velocity);
             if t > 0.0 && !(1.0 / RESCALE_BAND..=RESCALE_BAND).contains(&t) {
@@ -303,7 +313,7 @@ where
                         *x /= factor;
                     }
                 }
-                self.scale *= factor;
+                self.log_scale += libm::log(factor);
                 self.counters.rescalings += 1;
             }
         }
@@ -329,7 +339,7 @@ where
         self.synchronise();
         Snapshot {
             velocity: &self.particles.velocity,
-            scale: self.scale,
+            log_scale: self.log_scale,
             time: self.time,
             counters: self.counters,
         }

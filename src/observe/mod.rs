@@ -40,6 +40,8 @@ pub struct Recorder {
     /// Total dissipated energy per particle since the start.
     pub dissipated: Vec<f64>,
     pub temperature: Vec<f64>,
+    /// ln T, exact even where T itself leaves the range of f64 (deep free cooling).
+    pub ln_temperature: Vec<f64>,
     pub a2: Vec<f64>,
     pub kurtosis: Vec<f64>,
     /// Histogram density per bin (outer index bin, inner index snapshot).
@@ -59,6 +61,7 @@ impl Recorder {
             time: Vec::new(),
             dissipated: Vec::new(),
             temperature: Vec::new(),
+            ln_temperature: Vec::new(),
             a2: Vec::new(),
             kurtosis: Vec::new(),
             density: vec![Vec::new(); histogram.bins],
@@ -88,8 +91,9 @@ impl Recorder {
         let nf = n as f64;
         let m2 = s2 / nf;
         let temperature_stored = m2 / d;
-        let scale2 = snap.scale * snap.scale;
-        self.temperature.push(temperature_stored * scale2);
+        let ln_t = 2.0 * snap.log_scale + libm::log(temperature_stored);
+        self.ln_temperature.push(ln_t);
+        self.temperature.push(libm::exp(ln_t));
         self.a2.push(d / (d + 2.0) * (s4 / nf) / (m2 * m2) - 1.0);
         let mx2 = s2 / (nf * d);
         self.kurtosis.push(sx4 / (nf * d) / (mx2 * mx2) - 3.0);
@@ -156,7 +160,7 @@ pub fn dissipation_rate(recorders: &[Recorder]) -> Estimate {
 /// ζ/(nσ^(d−1)√T) of a cooling gas from d(T^(−1/2))/dt = ζ/(2√T):
 /// 2 Σ Δ(T^(−1/2)) / (n Σ Δt), exact when the reduced rate is constant (HCS).
 pub fn reduced_cooling_rate(recorders: &[Recorder], density: f64) -> Estimate {
-    let num = increments(recorders, |r| r.temperature.iter().map(|t| 2.0 / t.sqrt()).collect());
+    let num = increments(recorders, |r| r.ln_temperature.iter().map(|l| 2.0 * libm::exp(-0.5 * l)).collect());
     let den = increments(recorders, |r| r.time.iter().map(|t| density * t).collect());
     ratio_estimate(&num, &den)
 }
@@ -194,6 +198,8 @@ pub struct Trajectory {
     pub time_stderr: Vec<Option<f64>>,
     pub temperature: Vec<f64>,
     pub temperature_stderr: Vec<Option<f64>>,
+    /// Replica mean of ln T (representable where T underflows).
+    pub ln_temperature: Vec<f64>,
 }
 
 pub fn trajectory(recorders: &[Recorder]) -> Trajectory {
@@ -212,6 +218,7 @@ pub fn trajectory(recorders: &[Recorder]) -> Trajectory {
         time_stderr: Vec::new(),
         temperature: Vec::new(),
         temperature_stderr: Vec::new(),
+        ln_temperature: Vec::new(),
     };
     for k in 0..points {
         t.collisions_per_particle.push(column(&|r| r.collisions_per_particle[k]).0);
@@ -221,6 +228,7 @@ pub fn trajectory(recorders: &[Recorder]) -> Trajectory {
         let (m, se) = column(&|r| r.temperature[k]);
         t.temperature.push(m);
         t.temperature_stderr.push(se);
+        t.ln_temperature.push(column(&|r| r.ln_temperature[k]).0);
     }
     t
 }
