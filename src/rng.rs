@@ -9,7 +9,6 @@
 
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use std::sync::LazyLock;
 
 /// The generator type of every replica.
 pub type Stream = ChaCha8Rng;
@@ -80,18 +79,6 @@ pub fn distinct_pair(rng: &mut Stream, n: u32) -> (usize, usize) {
     (i as usize, j as usize)
 }
 
-/// Standard normal deviate N(0, 1) by the 256-layer ziggurat.
-#[inline(always)]
-pub fn normal(rng: &mut Stream) -> f64 {
-    NORMAL_ZIGGURAT.sample(rng)
-}
-
-/// Standard exponential deviate Exp(1) by the 256-layer ziggurat.
-#[inline(always)]
-pub fn exponential(rng: &mut Stream) -> f64 {
-    EXPONENTIAL_ZIGGURAT.sample(rng)
-}
-
 /// Gamma(shape, 1) deviate for shape ≥ 1 (Marsaglia & Tsang, ACM TOMS 26(3), 2000):
 /// with d = shape − 1/3, c = 1/√(9d), x ~ N(0,1), v = (1 + cx)³, accept dv when
 /// ln u < x²/2 + d − dv + d ln v. Exact; about one normal and one uniform per draw.
@@ -114,80 +101,64 @@ pub fn gamma(rng: &mut Stream, shape: f64) -> f64 {
     }
 }
 
-/// Layer tables of a ziggurat for a monotone decreasing density f on [0, ∞)
-/// (Marsaglia & Tsang, J. Stat. Softw. 5(8), 2000; the one-word variant of
-/// Doornik, "An improved ziggurat method", 2005, as in `rand_distr`).
-///
-/// `x[0] = v/f(r)` (width of the base strip with its tail), `x[1] = r`, and
-/// `x[i+1] = f⁻¹(v/x[i] + f(x[i]))` so that every layer has area v; `x[256] = 0`.
-/// The tables are computed once with `libm`, so they are identical everywhere.
-pub struct Ziggurat {
-    x: [f64; 257],
-    f: [f64; 257],
-    symmetric: bool,
-    density: fn(f64) -> f64,
-    tail: fn(&mut Stream, f64) -> f64,
-}
-
-impl Ziggurat {
-    fn new(
-        r: f64,
-        v: f64,
-        symmetric: bool,
-        density: fn(f64) -> f64,
-        inverse: fn(f64) -> f64,
-        tail: fn(&mut Stream, f64) -> f64,
-    ) -> Self {
-        let mut x = [0.0; 257];
-        x[0] = v / density(r);
-        x[1] = r;
-        for i in 1..256 {
-            x[i + 1] = inverse(v / x[i] + density(x[i]));
-        }
-        x[256] = 0.0;
-        let mut f = [0.0; 257];
-        for i in 0..257 {
-            f[i] = density(x[i]);
-        }
-        Ziggurat { x, f, symmetric, density, tail }
-    }
-
-    #[inline(always)]
-    pub fn sample(&self, rng: &mut Stream) -> f64 {
-        loop {
-            let bits = rng.next_u64();
-            let i = (bits & 0xff) as usize;
-            let u = if self.symmetric {
-                symmetric_from_bits(bits)
-            } else {
-                ((bits >> 12) as f64 + 0.5) * TWO_POW_M52
-            };
-            let x = u * self.x[i];
-            if x.abs() < self.x[i + 1] {
-                return x;
-            }
-            if i == 0 {
-                return (self.tail)(rng, u);
-            }
-            if self.f[i + 1] + (self.f[i] - self.f[i + 1]) * uniform(rng) < (self.density)(x) {
-                return x;
-            }
-        }
-    }
-}
+// NORMAL_X, NORMAL_F, EXP_X, EXP_F: layer tables computed by build.rs with `libm`.
+include!(concat!(env!("OUT_DIR"), "/ziggurat_tables.rs"));
 
 const NORMAL_R: f64 = 3.654_152_885_361_008_8;
-const NORMAL_V: f64 = 0.004_928_673_233_99;
 const EXP_R: f64 = 7.697_117_470_131_05;
-const EXP_V: f64 = 0.003_949_659_822_581_557_2;
 
-fn normal_density(x: f64) -> f64 {
-    libm::exp(-0.5 * x * x)
+/// One draw of a 256-layer ziggurat for a monotone decreasing density f on [0, ∞)
+/// (Marsaglia & Tsang, J. Stat. Softw. 5(8), 2000; the one-word variant of Doornik,
+/// "An improved ziggurat method", 2005, as in `rand_distr`): the low 8 bits of a word
+/// pick the layer, the high 52 bits the abscissa. `x[0] = v/f(r)` (the base strip
+/// with its tail), `x[1] = r`, `x[i+1] = f⁻¹(v/x[i] + f(x[i]))` (equal areas v),
+/// `x[256] = 0`. Returns `None` for the base strip's tail, which the caller samples.
+#[inline(always)]
+fn ziggurat(
+    rng: &mut Stream,
+    symmetric: bool,
+    x: &[f64; 257],
+    f: &[f64; 257],
+    density: impl Fn(f64) -> f64,
+) -> Result<f64, f64> {
+    loop {
+        let bits = rng.next_u64();
+        let i = (bits & 0xff) as usize;
+        let u = if symmetric { symmetric_from_bits(bits) } else { ((bits >> 12) as f64 + 0.5) * TWO_POW_M52 };
+        let z = u * x[i];
+        if z.abs() < x[i + 1] {
+            return Ok(z);
+        }
+        if i == 0 {
+            return Err(u);
+        }
+        if f[i + 1] + (f[i] - f[i + 1]) * uniform(rng) < density(z) {
+            return Ok(z);
+        }
+    }
 }
-fn normal_inverse(y: f64) -> f64 {
-    (-2.0 * libm::log(y)).sqrt()
+
+/// Standard normal deviate N(0, 1) by the 256-layer ziggurat.
+#[inline(always)]
+pub fn normal(rng: &mut Stream) -> f64 {
+    match ziggurat(rng, true, &NORMAL_X, &NORMAL_F, |z| libm::exp(-0.5 * z * z)) {
+        Ok(z) => z,
+        Err(u) => normal_tail(rng, u),
+    }
 }
-/// Normal tail beyond r (Marsaglia 1964): sign taken from the layer's u.
+
+/// Standard exponential deviate Exp(1) by the 256-layer ziggurat.
+#[inline(always)]
+pub fn exponential(rng: &mut Stream) -> f64 {
+    match ziggurat(rng, false, &EXP_X, &EXP_F, |z| libm::exp(-z)) {
+        Ok(z) => z,
+        // Memoryless tail: r + Exp(1).
+        Err(_) => EXP_R - libm::log(uniform_open(rng)),
+    }
+}
+
+/// Normal tail beyond r (Marsaglia 1964), the sign taken from the layer's u.
+#[cold]
 fn normal_tail(rng: &mut Stream, u: f64) -> f64 {
     loop {
         let x = libm::log(uniform_open(rng)) / NORMAL_R;
@@ -197,22 +168,6 @@ fn normal_tail(rng: &mut Stream, u: f64) -> f64 {
         }
     }
 }
-fn exp_density(x: f64) -> f64 {
-    libm::exp(-x)
-}
-fn exp_inverse(y: f64) -> f64 {
-    -libm::log(y)
-}
-/// Exponential tail beyond r: memoryless, r + Exp(1).
-fn exp_tail(rng: &mut Stream, _u: f64) -> f64 {
-    EXP_R - libm::log(uniform_open(rng))
-}
-
-pub static NORMAL_ZIGGURAT: LazyLock<Ziggurat> = LazyLock::new(|| {
-    Ziggurat::new(NORMAL_R, NORMAL_V, true, normal_density, normal_inverse, normal_tail)
-});
-pub static EXPONENTIAL_ZIGGURAT: LazyLock<Ziggurat> =
-    LazyLock::new(|| Ziggurat::new(EXP_R, EXP_V, false, exp_density, exp_inverse, exp_tail));
 
 #[cfg(test)]
 mod tests {
@@ -229,10 +184,12 @@ mod tests {
 
     #[test]
     fn ziggurat_tables_close_at_the_top() {
-        // The recursion must end at the mode: the last layer is where f reaches 1.
-        for z in [&*NORMAL_ZIGGURAT, &*EXPONENTIAL_ZIGGURAT] {
-            assert!(z.x[255] > 0.0 && z.x[255] < 0.3, "x[255] = {}", z.x[255]);
-            assert!((z.f[256] - 1.0).abs() < 1e-15);
+        // The recursion must end at the mode: the last layer is where f reaches 1,
+        // and the layer areas v/x[i] + f(x[i]) of the last step must be ≈ 1.
+        for (x, f) in [(&NORMAL_X, &NORMAL_F), (&EXP_X, &EXP_F)] {
+            assert!(x[255] > 0.0 && x[255] < 0.3, "x[255] = {}", x[255]);
+            assert_eq!(f[256], 1.0);
+            assert!((f[255] + (x[0] * f[1]) / x[255] - 1.0).abs() < 1e-9, "top layer area mismatch");
         }
     }
 

@@ -29,7 +29,7 @@ pub const MAJORANT_SAFETY: f64 = 1.1;
 pub const RESCALE_BAND: f64 = 4.0;
 
 /// How many candidates ahead pairs are drawn (and their memory prefetched).
-pub const LOOKAHEAD: usize = 4;
+pub const LOOKAHEAD: usize = 8;
 
 /// Per-particle storage, one array per concept (structure of arrays). Spins and
 /// update clocks are allocated only for rules and forcings that use them.
