@@ -168,20 +168,26 @@ pub fn predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> {
 fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> Report {
     let recorders: Vec<Recorder> = results.iter().map(|r| r.recorder.clone()).collect();
     let mut observables = std::collections::BTreeMap::new();
-    observables.insert("a2", observe::a2(&recorders));
-    observables.insert("kurtosis", observe::kurtosis(&recorders));
+    // The slowest observable sets the least autocorrelation window of all: the
+    // temperature in a steady state, the shape (a2) in a cooling state.
+    let window = match &scene.forcing {
+        ForcingSpec::WhiteNoise { .. } => observe::temperature(&recorders, 0).window,
+        ForcingSpec::None {} => observe::a2(&recorders, 0).window,
+    };
+    observables.insert("a2", observe::a2(&recorders, window));
+    observables.insert("kurtosis", observe::kurtosis(&recorders, window));
     let mut trajectory = None;
     match &scene.forcing {
         ForcingSpec::WhiteNoise { strength } => {
-            observables.insert("temperature", observe::temperature(&recorders));
+            observables.insert("temperature", observe::temperature(&recorders, window));
             observables.insert(
                 "injection_rate",
                 observe::Estimate::exact(WhiteNoise { strength: *strength }.injection_rate(scene.dimension)),
             );
-            observables.insert("dissipation_rate", observe::dissipation_rate(&recorders));
+            observables.insert("dissipation_rate", observe::dissipation_rate(&recorders, window));
         }
         ForcingSpec::None {} => {
-            observables.insert("reduced_cooling_rate", observe::reduced_cooling_rate(&recorders, scene.density));
+            observables.insert("reduced_cooling_rate", observe::reduced_cooling_rate(&recorders, scene.density, window));
             trajectory = Some(observe::trajectory(&recorders));
         }
     }
@@ -222,7 +228,7 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
         replica_digests: results.iter().map(|r| format!("{:016x}", r.digest)).collect(),
         observables,
         theory,
-        histograms: [("c_x", observe::c_x_histogram(&recorders))].into_iter().collect(),
+        histograms: [("c_x", observe::c_x_histogram(&recorders, window))].into_iter().collect(),
         trajectory,
         diagnostics: Diagnostics {
             majorant_exceedances: totals.majorant_exceedances,

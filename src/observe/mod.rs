@@ -7,7 +7,7 @@
 
 pub mod stats;
 
-pub use stats::{estimate, ratio_estimate, Estimate};
+pub use stats::{estimate, estimate_with_window, ratio_estimate, Estimate};
 
 use crate::engine::{Counters, Snapshot};
 use serde::Serialize;
@@ -141,28 +141,31 @@ fn increments(recorders: &[Recorder], field: impl Fn(&Recorder) -> Vec<f64>) -> 
     recorders.iter().map(|r| field(r).windows(2).map(|w| w[1] - w[0]).collect()).collect()
 }
 
-pub fn temperature(recorders: &[Recorder]) -> Estimate {
-    estimate(&sampled(recorders, |r| &r.temperature))
+// Each estimator takes `window`, the least autocorrelation window (in snapshot
+// intervals) to sum over: that of the run's slowest observable (stats.rs).
+
+pub fn temperature(recorders: &[Recorder], window: usize) -> Estimate {
+    estimate_with_window(&sampled(recorders, |r| &r.temperature), window)
 }
-pub fn a2(recorders: &[Recorder]) -> Estimate {
-    estimate(&sampled(recorders, |r| &r.a2))
+pub fn a2(recorders: &[Recorder], window: usize) -> Estimate {
+    estimate_with_window(&sampled(recorders, |r| &r.a2), window)
 }
-pub fn kurtosis(recorders: &[Recorder]) -> Estimate {
-    estimate(&sampled(recorders, |r| &r.kurtosis))
+pub fn kurtosis(recorders: &[Recorder], window: usize) -> Estimate {
+    estimate_with_window(&sampled(recorders, |r| &r.kurtosis), window)
 }
 
 /// Energy lost in collisions per particle per unit time: Σ ΔE / Σ Δt over the
 /// sampling intervals (measured directly from the collisions).
-pub fn dissipation_rate(recorders: &[Recorder]) -> Estimate {
-    ratio_estimate(&increments(recorders, |r| r.dissipated.clone()), &increments(recorders, |r| r.time.clone()))
+pub fn dissipation_rate(recorders: &[Recorder], window: usize) -> Estimate {
+    ratio_estimate(&increments(recorders, |r| r.dissipated.clone()), &increments(recorders, |r| r.time.clone()), window)
 }
 
 /// ζ/(nσ^(d−1)√T) of a cooling gas from d(T^(−1/2))/dt = ζ/(2√T):
 /// 2 Σ Δ(T^(−1/2)) / (n Σ Δt), exact when the reduced rate is constant (HCS).
-pub fn reduced_cooling_rate(recorders: &[Recorder], density: f64) -> Estimate {
+pub fn reduced_cooling_rate(recorders: &[Recorder], density: f64, window: usize) -> Estimate {
     let num = increments(recorders, |r| r.ln_temperature.iter().map(|l| 2.0 * libm::exp(-0.5 * l)).collect());
     let den = increments(recorders, |r| r.time.iter().map(|t| density * t).collect());
-    ratio_estimate(&num, &den)
+    ratio_estimate(&num, &den, window)
 }
 
 /// Density of c_x per bin with its error, pooled over snapshots and replicas.
@@ -175,10 +178,10 @@ pub struct Histogram {
     pub outside: f64,
 }
 
-pub fn c_x_histogram(recorders: &[Recorder]) -> Histogram {
+pub fn c_x_histogram(recorders: &[Recorder], window: usize) -> Histogram {
     let spec = recorders[0].histogram;
     let per_bin: Vec<Estimate> = (0..spec.bins)
-        .map(|b| estimate(&recorders.iter().map(|r| r.density[b][1..].to_vec()).collect::<Vec<_>>()))
+        .map(|b| estimate_with_window(&recorders.iter().map(|r| r.density[b][1..].to_vec()).collect::<Vec<_>>(), window))
         .collect();
     Histogram {
         edges: spec.edges(),

@@ -9,8 +9,15 @@
 //! with C(t) the autocovariance about the grand mean averaged over the R replicas
 //! and τ_int = 1/2 + Σ_{t=1}^{M} C(t)/C(0) summed with Sokal's automatic window
 //! (the smallest M ≥ 5τ_int(M); Sokal, "Monte Carlo methods in statistical
-//! mechanics", 1996, §3). The scatter of the replica means is reported beside it as
-//! an independent check.
+//! mechanics", 1996, §3), but never shorter than `min_window`.
+//!
+//! Why a minimum window: a series that mixes fast noise with a slow mode (the
+//! dissipation rate per interval follows the slowly relaxing energy, PHYSICS.md §8)
+//! has a small per-lag correlation that the automatic window cuts off, which
+//! underestimated its error two-fold in a 16-replica test at α = 0.95. All
+//! observables of a run are functions of one Markov chain, so the caller passes the
+//! window found for its slowest observable (the temperature) to all the others.
+//! The scatter of the replica means is reported beside it as an independent check.
 
 use serde::Serialize;
 
@@ -21,6 +28,8 @@ pub struct Estimate {
     pub stderr: f64,
     /// Integrated autocorrelation time, in units of the snapshot interval.
     pub tau_int: f64,
+    /// The summation window M of τ_int, in snapshot intervals.
+    pub window: usize,
     /// Standard deviation of the replica means over √R (null for one replica).
     pub stderr_between_replicas: Option<f64>,
     /// False when the autocorrelation window did not close within the series:
@@ -31,12 +40,18 @@ pub struct Estimate {
 impl Estimate {
     /// An exact value (no statistical error), such as the injection of white noise.
     pub fn exact(value: f64) -> Self {
-        Estimate { mean: value, stderr: 0.0, tau_int: 0.0, stderr_between_replicas: None, reliable: true }
+        Estimate { mean: value, stderr: 0.0, tau_int: 0.0, window: 0, stderr_between_replicas: None, reliable: true }
     }
 }
 
-/// Estimate of the mean of per-replica series (all of the same length S ≥ 1).
+/// Estimate of the mean of per-replica series (all of the same length S ≥ 1), with
+/// the automatic window alone.
 pub fn estimate(series: &[Vec<f64>]) -> Estimate {
+    estimate_with_window(series, 0)
+}
+
+/// Estimate of the mean with a summation window of at least `min_window` lags.
+pub fn estimate_with_window(series: &[Vec<f64>], min_window: usize) -> Estimate {
     let r = series.len();
     let s = series.first().map_or(0, Vec::len);
     assert!(r >= 1 && s >= 1 && series.iter().all(|x| x.len() == s));
@@ -52,19 +67,21 @@ pub fn estimate(series: &[Vec<f64>]) -> Estimate {
         c / total
     };
     let c0 = autocov(0);
-    let (tau, reliable) = if c0 > 0.0 && s > 1 {
+    let (tau, window, reliable) = if c0 > 0.0 && s > 1 {
         let mut tau = 0.5;
+        let mut window = s - 1;
         let mut closed = false;
         for lag in 1..s {
             tau += autocov(lag) / c0;
-            if lag as f64 >= 5.0 * tau {
+            if lag >= min_window && lag as f64 >= 5.0 * tau {
+                window = lag;
                 closed = true;
                 break;
             }
         }
-        (tau.max(0.5), closed)
+        (tau.max(0.5), window, closed)
     } else {
-        (0.5, s > 1 || r > 1)
+        (0.5, 0, s > 1 || r > 1)
     };
     let stderr = (c0 * 2.0 * tau / total).max(0.0).sqrt();
     let between = (r > 1).then(|| {
@@ -72,12 +89,13 @@ pub fn estimate(series: &[Vec<f64>]) -> Estimate {
         let m = means.iter().sum::<f64>() / r as f64;
         (means.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / ((r - 1) * r) as f64).sqrt()
     });
-    Estimate { mean, stderr, tau_int: tau, stderr_between_replicas: between, reliable }
+    Estimate { mean, stderr, tau_int: tau, window, stderr_between_replicas: between, reliable }
 }
 
 /// Estimate of a ratio of totals Σnum/Σden (a rate: energy over time), with the
-/// error of the linearised series (num − r·den)/⟨den⟩ (delta method).
-pub fn ratio_estimate(num: &[Vec<f64>], den: &[Vec<f64>]) -> Estimate {
+/// error of the linearised series (num − r·den)/⟨den⟩ (delta method), summed over
+/// at least `min_window` lags.
+pub fn ratio_estimate(num: &[Vec<f64>], den: &[Vec<f64>], min_window: usize) -> Estimate {
     let sum = |x: &[Vec<f64>]| x.iter().flatten().sum::<f64>();
     let (total_num, total_den) = (sum(num), sum(den));
     let ratio = total_num / total_den;
@@ -88,7 +106,7 @@ pub fn ratio_estimate(num: &[Vec<f64>], den: &[Vec<f64>]) -> Estimate {
         .zip(den)
         .map(|(n, d)| n.iter().zip(d).map(|(a, b)| (a - ratio * b) / mean_den).collect())
         .collect();
-    let lin = estimate(&linear);
+    let lin = estimate_with_window(&linear, min_window);
     let between = (num.len() > 1).then(|| {
         let ratios: Vec<f64> =
             num.iter().zip(den).map(|(n, d)| n.iter().sum::<f64>() / d.iter().sum::<f64>()).collect();
@@ -96,7 +114,7 @@ pub fn ratio_estimate(num: &[Vec<f64>], den: &[Vec<f64>]) -> Estimate {
         let m = ratios.iter().sum::<f64>() / r;
         (ratios.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / ((r - 1.0) * r)).sqrt()
     });
-    Estimate { mean: ratio, stderr: lin.stderr, tau_int: lin.tau_int, stderr_between_replicas: between, reliable: lin.reliable }
+    Estimate { mean: ratio, stderr: lin.stderr, tau_int: lin.tau_int, window: lin.window, stderr_between_replicas: between, reliable: lin.reliable }
 }
 
 #[cfg(test)]
@@ -143,11 +161,52 @@ mod tests {
         assert!((tau / tau_true - 1.0).abs() < 0.1);
     }
 
+    /// A fast white series plus a small slow AR(1) mode (φ = 0.98, τ = 49.5): the
+    /// automatic window alone misses the slow mode; with the slow mode's window
+    /// passed as `min_window` the error matches the scatter of independent series.
+    #[test]
+    fn slow_mode_needs_the_long_window() {
+        let phi: f64 = 0.98;
+        let (r, s) = (4, 4000);
+        let mut means = Vec::new();
+        let (mut short, mut long) = (Vec::new(), Vec::new());
+        for trial in 0..200 {
+            let mut rng = replica_stream(900 + trial, 0);
+            let mut slow_all = Vec::new();
+            let series: Vec<Vec<f64>> = (0..r)
+                .map(|_| {
+                    let mut x = normal(&mut rng) / (1.0 - phi * phi).sqrt();
+                    let mut slow = Vec::new();
+                    let out = (0..s)
+                        .map(|_| {
+                            x = phi * x + normal(&mut rng);
+                            slow.push(x);
+                            0.1 * x + normal(&mut rng)
+                        })
+                        .collect();
+                    slow_all.push(slow);
+                    out
+                })
+                .collect();
+            let window = estimate(&slow_all).window;
+            short.push(estimate(&series).stderr);
+            long.push(estimate_with_window(&series, window).stderr);
+            means.push(series.iter().flatten().sum::<f64>() / (r * s) as f64);
+        }
+        let n = means.len() as f64;
+        let m = means.iter().sum::<f64>() / n;
+        let scatter = (means.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        let rms = |v: &[f64]| (v.iter().map(|e| e * e).sum::<f64>() / v.len() as f64).sqrt();
+        println!("slow mode: scatter {scatter:.5}, automatic window {:.5}, long window {:.5}", rms(&short), rms(&long));
+        assert!((rms(&long) / scatter - 1.0).abs() < 0.2, "long-window error must match the scatter");
+        assert!(rms(&short) / scatter < 0.85, "the automatic window alone underestimates (this is why min_window exists)");
+    }
+
     #[test]
     fn ratio_of_constants_is_exact() {
         let num = vec![vec![2.0, 4.0], vec![6.0, 2.0]];
         let den = vec![vec![1.0, 2.0], vec![3.0, 1.0]];
-        let e = ratio_estimate(&num, &den);
+        let e = ratio_estimate(&num, &den, 0);
         assert_eq!(e.mean, 2.0);
         assert!(e.stderr.abs() < 1e-15);
     }
