@@ -141,8 +141,8 @@ where
     F: Forcing,
     Dim<D>: Geometry + ImpactSampler<D>,
 {
-    /// A replica started from a Maxwellian at `initial_temperature`, with zero total
-    /// momentum, drawn from `rng`.
+    /// A replica started from a Maxwellian drawn from `rng`, shifted to zero total
+    /// momentum and scaled to exactly `initial_temperature`.
     pub fn new(rule: R, forcing: F, config: EngineConfig, mut rng: Stream) -> Self {
         assert!(config.particles >= 2 && config.particles <= u32::MAX as usize);
         let sd = config.initial_temperature.sqrt();
@@ -155,10 +155,19 @@ where
                 v
             })
             .collect();
+        // Exactly zero momentum and exactly the initial temperature: a free-cooling
+        // run then starts from T0 itself, not from a sample estimate of it (which is
+        // off by ~√(2/(Nd)), more than Haff's-law checks can allow).
         let mean = mean_velocity(&velocity);
         for v in velocity.iter_mut() {
             for k in 0..D {
                 v[k] -= mean[k];
+            }
+        }
+        let factor = (config.initial_temperature / stored_temperature(&velocity)).sqrt();
+        for v in velocity.iter_mut() {
+            for x in v.iter_mut() {
+                *x *= factor;
             }
         }
         let particles = Particles::new(velocity, R::HAS_SPIN, F::LAZY);

@@ -5,6 +5,7 @@
 //! Velocities are measured in the centre-of-mass frame (with white noise the centre
 //! of mass random-walks, PHYSICS.md §8) and in physical units.
 
+pub mod fit;
 pub mod stats;
 
 pub use stats::{estimate, estimate_with_window, ratio_estimate, Estimate};
