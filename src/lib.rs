@@ -23,6 +23,7 @@
 //! replica order.
 
 pub mod collision;
+pub mod converge;
 pub mod engine;
 pub mod error;
 pub mod forcing;
@@ -34,6 +35,7 @@ pub mod rng;
 pub mod run;
 pub mod scene;
 pub mod theory;
+pub mod verification;
 
 pub use error::InputError;
 pub use report::Report;

@@ -31,6 +31,36 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
     },
+    /// Error against run time: a ladder of budgets (fewer snapshots, fewer particles)
+    /// for one observable, the fitted error exponent and the N → ∞ extrapolation.
+    Converge {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// The observable, e.g. a2 or temperature.
+        #[arg(long)]
+        observable: String,
+        /// Budgets per ladder (the scene's own budget is the largest).
+        #[arg(long, default_value_t = 4)]
+        rungs: usize,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Print the result as JSON (the rungs as a list of objects).
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run the high-precision verification and write its report with figures.
+    Report {
+        /// Which report: `thermostat` (a2(α), crossings, balance, Haff, convergence).
+        #[arg(value_parser = ["thermostat"])]
+        which: String,
+        /// quick (about a minute) or full (the committed report).
+        #[arg(long, default_value = "quick", value_parser = ["quick", "full"])]
+        budget: String,
+        /// Output directory.
+        #[arg(long, default_value = "verification/reports")]
+        out: PathBuf,
+    },
     /// Validate a scene without running it.
     Check {
         #[command(flatten)]
@@ -116,20 +146,36 @@ fn execute(command: Command) -> Result<(), InputError> {
             }
             Ok(())
         }
+        Command::Report { which: _, budget, out } => {
+            let budget = if budget == "full" {
+                granular::verification::thermostat::Budget::Full
+            } else {
+                granular::verification::thermostat::Budget::Quick
+            };
+            granular::verification::thermostat::write_report(budget, &out, &|step| eprintln!("{step}"))
+                .map_err(|e| InputError::new("report", "", e))?;
+            println!("wrote {}", out.join("thermostat.md").display());
+            Ok(())
+        }
+        Command::Converge { scene, observable, rungs, threads, json } => {
+            let s = scene.load()?;
+            let pool = thread_pool(threads)?;
+            let c = pool.install(|| granular::converge::converge(&s, &observable, rungs, &|_| {}))?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&c).expect("serialises"));
+            } else {
+                print!("{}", c.summary());
+            }
+            Ok(())
+        }
         Command::Run { scene, threads, json, out } => {
             let s = scene.load()?;
-            if threads == Some(0) {
-                return Err(InputError::new("--threads", "", "must be at least 1"));
-            }
+            let pool = thread_pool(threads)?;
             if let Some(dir) = &out {
                 std::fs::create_dir_all(dir).map_err(|e| {
                     InputError::new(dir.display().to_string(), "", format!("cannot create the output directory: {e}"))
                 })?;
             }
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads.unwrap_or(0))
-                .build()
-                .map_err(|e| InputError::new("--threads", "", e.to_string()))?;
             let total = s.replicas as f64 * (s.sampling.warmup + s.sampling.samples as f64 * s.sampling.interval);
             let bar = LateBar::new(total);
             let report = pool.install(|| run::run(&s, &|cpp| bar.advance(cpp)));
@@ -147,6 +193,17 @@ fn execute(command: Command) -> Result<(), InputError> {
             Ok(())
         }
     }
+}
+
+/// A pool of `threads` workers (all cores by default). Results do not depend on it.
+fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, InputError> {
+    if threads == Some(0) {
+        return Err(InputError::new("--threads", "", "must be at least 1"));
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| InputError::new("--threads", "", e.to_string()))
 }
 
 fn write(path: &Path, bytes: &[u8]) -> Result<(), InputError> {

@@ -119,6 +119,16 @@ pub fn initial_temperature(scene: &Scene) -> f64 {
     }
 }
 
+/// The observables a run of this scene reports (keys of `Report::observables`).
+pub fn observable_names(scene: &Scene) -> Vec<&'static str> {
+    let mut names = vec!["a2", "kurtosis"];
+    match &scene.forcing {
+        ForcingSpec::WhiteNoise { .. } => names.extend(["temperature", "injection_rate", "dissipation_rate"]),
+        ForcingSpec::None {} => names.push("reduced_cooling_rate"),
+    }
+    names
+}
+
 /// Analytic predictions of PHYSICS.md §6 that apply to the scene, by observable name.
 pub fn predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> {
     let d = scene.dimension;

@@ -4,28 +4,7 @@
 
 use granular::{run, Report, Scene};
 
-/// A white-noise thermostat scene (D = 1, density 1).
-pub fn thermostat(d: usize, alpha: f64, particles: usize, replicas: usize, samples: usize, seed: u64) -> Scene {
-    scene(d, alpha, particles, replicas, samples, seed, "kind = \"white-noise\"\nstrength = 1.0", 20.0)
-}
-
-/// A free-cooling scene from T0 = 1.
-pub fn free_cooling(d: usize, alpha: f64, particles: usize, replicas: usize, samples: usize, seed: u64, warmup: f64) -> Scene {
-    scene(d, alpha, particles, replicas, samples, seed, "kind = \"none\"", warmup)
-}
-
-fn scene(d: usize, alpha: f64, n: usize, r: usize, samples: usize, seed: u64, forcing: &str, warmup: f64) -> Scene {
-    let text = format!(
-        "dimension = {d}\nparticles = {n}\nreplicas = {r}\nseed = {seed}\ninitial_temperature = 1.0\n\
-         [collision]\nrule = \"constant\"\nalpha = {alpha}\n[forcing]\n{forcing}\n\
-         [sampling]\nwarmup = {warmup}\nsamples = {samples}\ninterval = 0.5\n"
-    );
-    let mut s = Scene::parse(&text, "test scene", &[]).expect("test scenes are valid");
-    if forcing.contains("white") {
-        s.initial_temperature = None; // start at the first-Sonine T_st: shorter warm-up
-    }
-    s
-}
+pub use granular::verification::{free_cooling_scene as free_cooling, thermostat_scene as thermostat};
 
 pub fn run(scene: &Scene) -> Report {
     run::run(scene, &|_| {})

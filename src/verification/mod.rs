@@ -1,0 +1,29 @@
+//! High-precision verification by command (`granular report thermostat`): the
+//! analytic checks of the test suite at larger budgets, written up as a Markdown
+//! report with SVG figures. The scene builders here are also what the tests use.
+
+pub mod plot;
+pub mod thermostat;
+
+use crate::scene::Scene;
+
+/// A white-noise thermostat scene (D = 1, density 1), started at the first-Sonine T_st.
+pub fn thermostat_scene(d: usize, alpha: f64, particles: usize, replicas: usize, samples: usize, seed: u64) -> Scene {
+    let mut s = scene(d, alpha, particles, replicas, samples, seed, "kind = \"white-noise\"\nstrength = 1.0", 20.0);
+    s.initial_temperature = None;
+    s
+}
+
+/// A free-cooling scene from T0 = 1.
+pub fn free_cooling_scene(d: usize, alpha: f64, particles: usize, replicas: usize, samples: usize, seed: u64, warmup: f64) -> Scene {
+    scene(d, alpha, particles, replicas, samples, seed, "kind = \"none\"", warmup)
+}
+
+fn scene(d: usize, alpha: f64, n: usize, r: usize, samples: usize, seed: u64, forcing: &str, warmup: f64) -> Scene {
+    let text = format!(
+        "dimension = {d}\nparticles = {n}\nreplicas = {r}\nseed = {seed}\ninitial_temperature = 1.0\n\
+         [collision]\nrule = \"constant\"\nalpha = {alpha}\n[forcing]\n{forcing}\n\
+         [sampling]\nwarmup = {warmup}\nsamples = {samples}\ninterval = 0.5\n"
+    );
+    Scene::parse(&text, "built-in scene", &[]).expect("built-in scenes are valid")
+}
