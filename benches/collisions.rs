@@ -32,7 +32,7 @@ where
         let mut prepared = Engine::<R, F, D>::new(rule.clone(), forcing.clone(), config, replica_stream(1, 0));
         for _ in 0..4 {
             let target = prepared.counters().collisions + n as u64 / 2;
-            prepared.run_collisions(target);
+            prepared.run_collisions(target).unwrap();
             prepared.maintain();
         }
         eprintln!("{name}/{n}: {} bytes per particle", prepared.bytes_per_particle());
@@ -43,7 +43,7 @@ where
             b.iter_batched_ref(
                 || prepared.clone(),
                 |engine| {
-                    engine.run_collisions(start + batch);
+                    engine.run_collisions(start + batch).unwrap();
                     engine.maintain();
                 },
                 BatchSize::LargeInput,

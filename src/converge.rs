@@ -68,11 +68,12 @@ pub fn converge(scene: &Scene, observable: &str, rungs: usize, progress: Progres
     }
     let theory = run::predictions(scene).iter().find(|(k, _, _)| *k == observable).map(|(_, v, _)| *v);
     let mut out = Vec::new();
-    let mut budget = |ladder: &'static str, particles: usize, samples: usize| {
+    let mut budget = |ladder: &'static str, particles: usize, samples: usize| -> Result<(), InputError> {
         let mut s = scene.clone();
         s.particles = particles;
         s.sampling.samples = samples;
-        let r = run::run(&s, progress);
+        s.validate("converge")?;
+        let r = run::try_run(&s, progress)?;
         let e = r.observables[observable];
         out.push(Rung {
             ladder,
@@ -83,17 +84,18 @@ pub fn converge(scene: &Scene, observable: &str, rungs: usize, progress: Progres
             stderr: e.stderr,
             deviation: theory.filter(|_| e.stderr > 0.0).map(|t| (e.mean - t) / e.stderr),
         });
+        Ok(())
     };
     for k in (0..rungs).rev() {
         let samples = scene.sampling.samples >> k;
         if samples >= 8 {
-            budget("samples", scene.particles, samples);
+            budget("samples", scene.particles, samples)?;
         }
     }
     for k in (1..rungs).rev() {
         let particles = scene.particles >> k;
         if particles >= 16 {
-            budget("particles", particles, scene.sampling.samples);
+            budget("particles", particles, scene.sampling.samples)?;
         }
     }
     // The scene's own budget closes both ladders.

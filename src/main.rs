@@ -3,7 +3,7 @@
 use clap::{Args, Parser, Subcommand};
 use granular::{run, InputError, Scene};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -94,13 +94,15 @@ struct SceneArgs {
 impl SceneArgs {
     fn load(&self) -> Result<Scene, InputError> {
         let mut overrides = self.set.clone();
-        if let Some(s) = self.seed {
-            overrides.push(format!("seed={s}"));
-        }
         if let Some(r) = self.replicas {
             overrides.push(format!("replicas={r}"));
         }
-        Scene::load(&self.scene, &overrides)
+        let mut scene = Scene::load(&self.scene, &overrides)?;
+        // Set directly: TOML integers stop at 2^63 − 1, seeds do not.
+        if let Some(s) = self.seed {
+            scene.seed = s;
+        }
+        Ok(scene)
     }
 }
 
@@ -178,12 +180,16 @@ fn execute(command: Command) -> Result<(), InputError> {
             }
             let total = s.replicas as f64 * (s.sampling.warmup + s.sampling.samples as f64 * s.sampling.interval);
             let bar = LateBar::new(total);
-            let report = pool.install(|| run::run(&s, &|cpp| bar.advance(cpp)));
+            let report = pool.install(|| run::try_run(&s, &|cpp| bar.advance(cpp)));
+            let report = report?;
             bar.finish();
             let text = serde_json::to_string_pretty(&report).expect("reports serialise");
             if let Some(dir) = &out {
-                write(&dir.join("report.json"), text.as_bytes())?;
-                write(&dir.join("summary.txt"), report.summary().as_bytes())?;
+                granular::output::write_all_atomic(&[
+                    (dir.join("report.json"), text.clone().into_bytes()),
+                    (dir.join("summary.txt"), report.summary().into_bytes()),
+                ])
+                .map_err(|e| InputError::new(dir.display().to_string(), "", format!("cannot write: {e}")))?;
             }
             if json {
                 println!("{text}");
@@ -204,11 +210,6 @@ fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, InputError> 
         .num_threads(threads.unwrap_or(0))
         .build()
         .map_err(|e| InputError::new("--threads", "", e.to_string()))
-}
-
-fn write(path: &Path, bytes: &[u8]) -> Result<(), InputError> {
-    granular::output::write_atomic(path, bytes)
-        .map_err(|e| InputError::new(path.display().to_string(), "", format!("cannot write: {e}")))
 }
 
 /// A progress bar on stderr that appears only once a run has lasted a second, and

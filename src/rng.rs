@@ -33,10 +33,11 @@ pub fn uniform(rng: &mut Stream) -> f64 {
     (rng.next_u64() >> 11) as f64 * TWO_POW_M53
 }
 
-/// Uniform on the open interval (0, 1): safe as the argument of a logarithm.
+/// Uniform on the open interval (0, 1) with 52 random bits: safe as the argument of
+/// a logarithm ((2⁵² − 1 + 1/2)·2⁻⁵² = 1 − 2⁻⁵³ is exact, so 1 is never reached).
 #[inline(always)]
 pub fn uniform_open(rng: &mut Stream) -> f64 {
-    ((rng.next_u64() >> 11) as f64 + 0.5) * TWO_POW_M53
+    ((rng.next_u64() >> 12) as f64 + 0.5) * TWO_POW_M52
 }
 
 /// Uniform on the open interval (-1, 1).

@@ -3,6 +3,7 @@
 
 use crate::collision::{CollisionRule, Constant};
 use crate::engine::{Counters, Engine, EngineConfig};
+use crate::error::InputError;
 use crate::forcing::{Forcing, FreeCooling, WhiteNoise};
 use crate::geometry::{Dim, Geometry, ImpactSampler};
 use crate::observe::{self, HistogramSpec, Recorder};
@@ -18,8 +19,15 @@ use std::time::Instant;
 pub type Progress<'a> = &'a (dyn Fn(f64) + Sync);
 
 /// Runs every replica of a validated scene and merges them. The result does not
-/// depend on the number of threads of the current rayon pool.
+/// depend on the number of threads of the current rayon pool. Panics only on a
+/// frozen gas (see [`try_run`]), which validation excludes for the shipped models.
 pub fn run(scene: &Scene, progress: Progress<'_>) -> Report {
+    try_run(scene, progress).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// As [`run`], but a gas that freezes (no pair can collide any more) is an error
+/// naming the replica and the collisions per particle it reached.
+pub fn try_run(scene: &Scene, progress: Progress<'_>) -> Result<Report, InputError> {
     match scene.dimension {
         1 => run_in_dimension::<1>(scene, progress),
         2 => run_in_dimension::<2>(scene, progress),
@@ -29,7 +37,7 @@ pub fn run(scene: &Scene, progress: Progress<'_>) -> Report {
 }
 
 /// The dispatch on rule × forcing for one dimension.
-fn run_in_dimension<const D: usize>(scene: &Scene, progress: Progress<'_>) -> Report
+fn run_in_dimension<const D: usize>(scene: &Scene, progress: Progress<'_>) -> Result<Report, InputError>
 where
     Dim<D>: Geometry + ImpactSampler<D>,
 {
@@ -51,7 +59,7 @@ struct ReplicaResult {
     bytes_per_particle: usize,
 }
 
-fn run_model<R, F, const D: usize>(scene: &Scene, rule: R, forcing: F, progress: Progress<'_>) -> Report
+fn run_model<R, F, const D: usize>(scene: &Scene, rule: R, forcing: F, progress: Progress<'_>) -> Result<Report, InputError>
 where
     R: CollisionRule<D>,
     F: Forcing,
@@ -63,20 +71,28 @@ where
         density: scene.density,
         initial_temperature: initial_temperature(scene),
     };
-    let results: Vec<ReplicaResult> = (0..scene.replicas)
+    let results: Vec<Result<ReplicaResult, InputError>> = (0..scene.replicas)
         .into_par_iter()
         .map(|replica| {
             let rng = replica_stream(scene.seed, replica as u64);
             let engine = Engine::<R, F, D>::new(rule.clone(), forcing.clone(), config, rng);
-            run_replica(scene, engine, progress)
+            run_replica(scene, engine, progress).map_err(|cpp| {
+                InputError::new(
+                    "run",
+                    "",
+                    format!("replica {replica} froze after {cpp:.3} collisions per particle: every relative velocity vanished, no pair can collide"),
+                )
+            })
         })
         .collect();
-    summarise(scene, results, start.elapsed().as_secs_f64())
+    let results = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+    Ok(summarise(scene, results, start.elapsed().as_secs_f64()))
 }
 
 /// Warm-up, then `samples` snapshots `interval` apart. Between snapshots the engine
 /// runs in chunks of one collision per particle, with maintenance after each.
-fn run_replica<R, F, const D: usize>(scene: &Scene, mut engine: Engine<R, F, D>, progress: Progress<'_>) -> ReplicaResult
+/// A frozen gas ends the replica with the collisions per particle it reached.
+fn run_replica<R, F, const D: usize>(scene: &Scene, mut engine: Engine<R, F, D>, progress: Progress<'_>) -> Result<ReplicaResult, f64>
 where
     R: CollisionRule<D>,
     F: Forcing,
@@ -90,18 +106,21 @@ where
         let target = scene.snapshot_target(k);
         while engine.counters().collisions < target {
             let before = engine.counters().collisions;
-            engine.run_collisions(target.min(before + chunk));
+            let frozen = engine.run_collisions(target.min(before + chunk)).is_err();
+            if frozen {
+                return Err(2.0 * before as f64 / n as f64);
+            }
             engine.maintain();
             progress(2.0 * (engine.counters().collisions - before) as f64 / n as f64);
         }
         recorder.record(&engine.snapshot());
     }
-    ReplicaResult {
+    Ok(ReplicaResult {
         counters: engine.counters(),
         digest: engine.digest(),
         bytes_per_particle: engine.bytes_per_particle(),
         recorder,
-    }
+    })
 }
 
 /// The initial temperature: as given, else the first-Sonine stationary temperature
@@ -147,7 +166,11 @@ pub fn predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> {
                     "A of P(c) ~ exp(−A c^(3/2)), far tail",
                 ));
             }
-            out.push(("dissipation_rate", d as f64 * strength, "= injection d·D in the steady state (exact)"));
+            out.push((
+                "dissipation_rate",
+                d as f64 * strength * (1.0 - 1.0 / scene.particles as f64),
+                "= injection d·D(1 − 1/N) in the centre-of-mass frame (exact)",
+            ));
         }
         (CollisionSpec::Constant { alpha }, ForcingSpec::None {}) => {
             let a2 = theory::a2_cooling(*alpha, d);
@@ -176,7 +199,8 @@ pub fn predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> {
 }
 
 fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> Report {
-    let recorders: Vec<Recorder> = results.iter().map(|r| r.recorder.clone()).collect();
+    let (recorders, results): (Vec<Recorder>, Vec<_>) =
+        results.into_iter().map(|r| (r.recorder, (r.counters, r.digest, r.bytes_per_particle))).unzip();
     let mut observables = std::collections::BTreeMap::new();
     // The slowest observable sets the least autocorrelation window of all: the
     // temperature in a steady state, the shape (a2) in a cooling state.
@@ -203,8 +227,7 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
     }
     let theory = predictions(scene).into_iter().map(|(k, v, _)| (k, v)).collect();
     let mut totals = Counters::default();
-    for r in &results {
-        let c = r.counters;
+    for (c, _, _) in &results {
         totals.candidates += c.candidates;
         totals.collisions += c.collisions;
         totals.majorant_exceedances += c.majorant_exceedances;
@@ -212,17 +235,22 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
         totals.rescalings += c.rescalings;
     }
     let mut digest = crate::engine::checkpoint::Fnv::new();
-    for r in &results {
-        digest.u64(r.digest);
+    for (_, d, _) in &results {
+        digest.u64(*d);
     }
     let n = scene.particles as f64;
     let mut warnings = Vec::new();
     for (name, e) in &observables {
         if !e.reliable {
             warnings.push(format!(
-                "{name}: the autocorrelation window did not close within {} snapshots; its error may be underestimated (raise sampling.samples or sampling.interval)",
-                scene.sampling.samples
+                "{name}: the run is short against its correlation time (τ_int = {:.1} snapshot intervals, {} snapshots); its error may be underestimated (raise sampling.samples or sampling.interval)",
+                e.tau_int, scene.sampling.samples
             ));
+        }
+    }
+    if let (CollisionSpec::Constant { alpha }, ForcingSpec::WhiteNoise { .. }) = (&scene.collision, &scene.forcing) {
+        if *alpha == 1.0 {
+            warnings.push("α = 1 with white noise: nothing dissipates, so there is no steady state; T grows as 2Dt and time averages describe no state".into());
         }
     }
     Report {
@@ -235,7 +263,7 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
         collisions_per_particle: 2.0 * totals.collisions as f64 / (n * scene.replicas as f64),
         wall_seconds,
         digest: format!("{:016x}", digest.0),
-        replica_digests: results.iter().map(|r| format!("{:016x}", r.digest)).collect(),
+        replica_digests: results.iter().map(|(_, d, _)| format!("{d:016x}")).collect(),
         observables,
         theory,
         histograms: [("c_x", observe::c_x_histogram(&recorders, window))].into_iter().collect(),
@@ -247,7 +275,7 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
             candidates: totals.candidates,
             acceptance: totals.collisions as f64 / totals.candidates.max(1) as f64,
             collisions_per_second: totals.collisions as f64 / wall_seconds,
-            bytes_per_particle: results[0].bytes_per_particle,
+            bytes_per_particle: results[0].2,
             samples_per_replica: scene.sampling.samples,
             warnings,
         },

@@ -113,6 +113,10 @@ fn default_c_max() -> f64 {
 pub const MAX_PARTICLES: usize = 1 << 31;
 /// Largest total of accepted collisions per replica that a scene may ask for.
 pub const MAX_COLLISIONS: f64 = 1e15;
+/// Largest memory a scene may ask for (particles and recorded series), in bytes.
+pub const MAX_MEMORY: f64 = 16.0 * (1u64 << 30) as f64;
+/// Largest free-cooling depth −ln(T_end/T0) a scene may ask for (f64 ends near e^(−709)).
+pub const MAX_COOLING_DEPTH: f64 = 600.0;
 
 impl Scene {
     /// Reads, overrides and validates a scene file.
@@ -126,7 +130,7 @@ impl Scene {
     /// Parses scene text; `source` names it in errors.
     pub fn parse(text: &str, source: &str, overrides: &[String]) -> Result<Scene, InputError> {
         let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-            let line = e.span().map(|s| text[..s.start].lines().count().max(1));
+            let line = e.span().map(|s| 1 + text.as_bytes()[..s.start.min(text.len())].iter().filter(|&&b| b == b'\n').count());
             let key = line.map(|l| format!("line {l}")).unwrap_or_default();
             InputError::new(source, key, format!("TOML syntax error: {}", e.message()))
         })?;
@@ -179,7 +183,42 @@ impl Scene {
             return err("sampling.bins", format!("must be in [1, 1000000] (got {})", s.bins));
         }
         positive(source, "sampling.c_max", s.c_max)?;
+        if s.interval * self.particles as f64 / 2.0 < 1.0 {
+            return err(
+                "sampling.interval",
+                format!("must give at least one collision between snapshots: interval ≥ 2/N = {:.3e}", 2.0 / self.particles as f64),
+            );
+        }
+        let memory = self.replicas as f64 * self.particles as f64 * 8.0 * (self.dimension as f64 + 1.0)
+            + self.replicas as f64 * (s.samples as f64 + 1.0) * (s.bins as f64 + 8.0) * 8.0;
+        if memory > MAX_MEMORY {
+            return err(
+                "particles",
+                format!(
+                    "replicas × particles and replicas × samples × bins need ≈ {:.1} GiB; at most {:.0} GiB allowed",
+                    memory / (1u64 << 30) as f64,
+                    MAX_MEMORY / (1u64 << 30) as f64
+                ),
+            );
+        }
         let total = (s.warmup + s.samples as f64 * s.interval) * self.particles as f64 / 2.0;
+        if let (ForcingSpec::None {}, CollisionSpec::Constant { alpha }) = (&self.forcing, &self.collision) {
+            // Free cooling lowers ln T by about (1−α²)/d per collision per particle:
+            // beyond e^(−600) the physical temperature and time leave the range of f64.
+            let depth = (1.0 - alpha * alpha) / self.dimension as f64 * (s.warmup + s.samples as f64 * s.interval);
+            if depth > MAX_COOLING_DEPTH {
+                return err(
+                    "sampling",
+                    format!(
+                        "free cooling over {} collisions per particle would lower T by e^(−{depth:.0}), below the range of f64; allowed: (1−α²)/d × (warmup + samples × interval) ≤ {MAX_COOLING_DEPTH}",
+                        s.warmup + s.samples as f64 * s.interval
+                    ),
+                );
+            }
+            if *alpha == 0.0 && self.dimension == 1 {
+                return err("collision.alpha", "must be > 0 for free cooling in d = 1: at α = 0 colliding rods stick and the gas freezes".into());
+            }
+        }
         if total > MAX_COLLISIONS {
             return err(
                 "sampling",
@@ -297,5 +336,7 @@ strength = 1.0
         }
         let e = parse("dimension = = 2", &[]).unwrap_err();
         assert_eq!(e.key, "line 1");
+        let e = parse("dimension = 2\n= 3", &[]).unwrap_err();
+        assert_eq!(e.key, "line 2");
     }
 }

@@ -5,7 +5,11 @@
 //!    energy of the centre of mass (growing by d·D/N per particle per unit time) is
 //!    not available to collisions: expectation d·D(1 − 1/N). Tolerance 3σ, no
 //!    allowance: the identity is exact.
-//! 2. T = T_st computed with the measured a2, T_st = [2D/(c_d(1−α²)(1 + 3a2/16))]^(2/3).
+//! 2. T = T_st computed with the measured a2, T_st = [2D/(c_d(1−α²)(1 + 3a2/16))]^(2/3),
+//!    times the finite-N factor ((N−1)/N)^(5/3) of the centre-of-mass frame: only
+//!    (N−1)/N of the injection reaches internal motion, and the mean squared
+//!    relative velocity over pairs is 2dT·N/(N−1) (Σ_{i<j}|u_i − u_j|² = NΣ|u_i|²
+//!    when Σu_i = 0), so T_eff^(3/2) = T_st^(3/2)(N−1)/N with T = T_eff(N−1)/N.
 //!    The cooling rate is truncated at first order in the Sonine expansion; the
 //!    neglected terms (a2², a3) change ζ by ≲ 10⁻³ relatively at |a2| ≲ 0.05, hence
 //!    T by ≲ 0.07 %: allowance 0.1 % of T_st.
@@ -23,7 +27,7 @@ fn balance(d: usize, alpha: f64, seed: u64) {
     let diss = o["dissipation_rate"];
     check(&format!("d={d} dissipation rate"), diss.mean, diss.stderr, d as f64 * (1.0 - 1.0 / n), 3.0, 0.0);
     let a2 = o["a2"].mean;
-    let t_st = theory::stationary_temperature(1.0, alpha, d, 1.0, a2);
+    let t_st = theory::stationary_temperature(1.0, alpha, d, 1.0, a2) * ((n - 1.0) / n).powf(5.0 / 3.0);
     let t = o["temperature"];
     check(&format!("d={d} temperature vs T_st(measured a2 = {a2:.4})"), t.mean, t.stderr, t_st, 3.0, 1e-3 * t_st);
 }

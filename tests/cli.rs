@@ -79,6 +79,13 @@ fn json_contract() {
     assert!(v["diagnostics"]["majorant_exceedances"].is_u64());
     assert!(v["diagnostics"]["rescalings"].is_u64());
     assert!(v["theory"]["a2"].is_f64() && v["theory"]["temperature"].is_f64());
+    // The observables are exactly those `run::observable_names` announces.
+    let scene_v = granular::Scene::load(std::path::Path::new(&scene), &["collision.alpha=0.75".to_string()]).unwrap();
+    let mut names: Vec<&str> = granular::run::observable_names(&scene_v);
+    names.sort();
+    let mut keys: Vec<&str> = v["observables"].as_object().unwrap().keys().map(|k| k.as_str()).collect();
+    keys.sort();
+    assert_eq!(names, keys);
     // Same seed, same digest, through the CLI and with another thread count.
     let again = granular(&["run", &scene, "--json", "--set", "collision.alpha=0.75", "--threads", "1"]);
     let w: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
@@ -101,6 +108,37 @@ fn free_cooling_reports_trajectory_in_physical_units() {
     assert!(v["diagnostics"]["rescalings"].as_u64().unwrap() > 0);
     assert!(v["observables"].get("temperature").is_none(), "no stationary temperature in free cooling");
     assert!(v["observables"]["reduced_cooling_rate"]["mean"].is_f64());
+}
+
+/// Seeds are u64: values beyond TOML's i64 range are accepted on the command line.
+#[test]
+fn large_seed_is_accepted() {
+    let dir = scratch("seed");
+    let scene = write_scene(&dir, "small.toml", SMALL);
+    let out = granular(&["run", &scene, "--json", "--seed", "18446744073709551615"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["seed"].as_u64(), Some(u64::MAX));
+}
+
+/// `converge` prints a ladder; in JSON the rungs carry the keys of the contract.
+#[test]
+fn converge_ladder() {
+    let dir = scratch("converge");
+    let scene = write_scene(&dir, "small.toml", &SMALL.replace("samples = 8", "samples = 32"));
+    let out = granular(&["converge", &scene, "--observable", "temperature", "--rungs", "3", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rungs = v["rungs"].as_array().unwrap();
+    assert!(rungs.len() >= 5);
+    for r in rungs {
+        for k in ["wall_seconds", "particles", "samples", "value", "stderr"] {
+            assert!(r.get(k).is_some(), "rung without {k}: {r}");
+        }
+    }
+    let bad = granular(&["converge", &scene, "--observable", "bogus"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("available: a2"));
 }
 
 #[test]
@@ -163,6 +201,10 @@ fn bad_input_exits_2_with_a_clear_message() {
         ("samples", SMALL.into(), vec!["--set", "sampling.samples=0"], vec!["sampling.samples"]),
         ("interval", SMALL.into(), vec!["--set", "sampling.interval=0"], vec!["sampling.interval"]),
         ("threads", SMALL.into(), vec!["--threads", "0"], vec!["--threads"]),
+        ("interval-tiny", SMALL.into(), vec!["--set", "sampling.interval=0.001"], vec!["sampling.interval", "2/N"]),
+        ("memory", SMALL.into(), vec!["--set", "particles=2000000000", "--set", "replicas=64"], vec!["particles", "GiB"]),
+        ("cooling-depth", SMALL.replace("kind = \"white-noise\"\nstrength = 1.0", "kind = \"none\""), vec!["--set", "sampling.samples=100000"], vec!["sampling", "e^(−"]),
+        ("rods-stick", SMALL.replace("kind = \"white-noise\"\nstrength = 1.0", "kind = \"none\"").replace("dimension = 2", "dimension = 1"), vec!["--set", "collision.alpha=0"], vec!["collision.alpha", "freezes"]),
         ("missing-file", String::new(), vec![], vec!["cannot read", "does-not-exist.toml"]),
     ];
     for (name, text, extra, words) in cases {

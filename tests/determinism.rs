@@ -75,17 +75,17 @@ fn checkpoint_resume_is_bit_identical() {
     let noise = WhiteNoise { strength: 0.8 };
     let mut straight = Engine::<_, _, 3>::new(rule, noise, config, replica_stream(5, 1));
     let mut split = straight.clone();
-    straight.run_collisions(2000);
+    straight.run_collisions(2000).unwrap();
     straight.maintain();
-    straight.run_collisions(4000);
+    straight.run_collisions(4000).unwrap();
 
-    split.run_collisions(2000);
+    split.run_collisions(2000).unwrap();
     split.maintain();
     let json = serde_json::to_string(&split.checkpoint()).unwrap();
     let restored: granular::engine::Checkpoint = serde_json::from_str(&json).unwrap();
     let mut resumed = Engine::<_, _, 3>::resume(rule, noise, &restored).unwrap();
     assert_eq!(resumed.digest(), split.digest());
-    resumed.run_collisions(4000);
+    resumed.run_collisions(4000).unwrap();
     println!("digest after resume {:016x}, uninterrupted {:016x}", resumed.digest(), straight.digest());
     assert_eq!(resumed.digest(), straight.digest());
     assert_eq!(resumed.checkpoint(), straight.checkpoint());
@@ -98,9 +98,9 @@ fn chunked_loop_equals_single_call() {
     let config = EngineConfig { particles: 200, density: 1.0, initial_temperature: 1.0 };
     let mut one = Engine::<_, _, 2>::new(Constant { alpha: 0.9 }, WhiteNoise { strength: 1.0 }, config, replica_stream(9, 0));
     let mut many = one.clone();
-    one.run_collisions(3000);
+    one.run_collisions(3000).unwrap();
     for target in (100..=3000).step_by(100) {
-        many.run_collisions(target);
+        many.run_collisions(target).unwrap();
     }
     assert_eq!(one.digest(), many.digest());
 }

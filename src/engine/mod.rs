@@ -28,6 +28,9 @@ pub const MAJORANT_SAFETY: f64 = 1.1;
 /// unit stored temperature when it leaves [1/band, band].
 pub const RESCALE_BAND: f64 = 4.0;
 
+/// Stored temperature below which a scale-free gas counts as frozen (see `maintain`).
+pub const FROZEN_TEMPERATURE: f64 = 1e-20;
+
 /// How many candidates ahead pairs are drawn (and their memory prefetched).
 pub const LOOKAHEAD: usize = 8;
 
@@ -208,11 +211,16 @@ where
         self.particles.bytes_per_particle()
     }
 
-    /// Runs until `target` accepted collisions in total. No allocation. For forcings
+    /// Runs until `target` accepted collisions in total, or returns `Err(Frozen)` if
+    /// no pair can collide any more (all relative velocities zero: rods at α = 0).
+    /// No allocation. For forcings
     /// that are not lazy the random stream consumed depends on where calls end (each
     /// end draws the elapsed time), so bit-reproducibility holds for a fixed schedule
     /// of calls, as the replica driver and checkpoints use.
-    pub fn run_collisions(&mut self, target: u64) {
+    pub fn run_collisions(&mut self, target: u64) -> Result<(), Frozen> {
+        if self.g_max <= f64::MIN_POSITIVE {
+            return Err(Frozen);
+        }
         let n = self.particles.len();
         let scale = libm::exp(self.log_scale);
         let rate_per_gmax = 0.5 * n as f64 * self.density * <Dim<D> as Geometry>::BETA * scale;
@@ -230,7 +238,15 @@ where
         // of a run of k candidates at one rate is drawn at once as Gamma(k)/Λ (the sum
         // of k exponential waits), when the rate changes and at the end of the call.
         let mut untimed = 0u64;
+        // A gas whose relative velocities have all vanished within this call would
+        // reject forever: after this many rejections in a row, stop and let
+        // `maintain` refresh the majorant (to zero if the gas has frozen).
+        let mut rejections = 0u64;
+        let stall = 1u64 << 24;
         while collisions < target {
+            if rejections >= stall {
+                break;
+            }
             let slot = &mut pending[candidates as usize % LOOKAHEAD];
             let (i, j) = (slot.0 as usize, slot.1 as usize);
             let (a, b) = rng::distinct_pair(rng, n as u32);
@@ -259,8 +275,10 @@ where
             let g2 = dot(&g, &g);
             let u = rng::uniform(rng) * bound;
             if u * u >= g2 {
+                rejections += 1;
                 continue;
             }
+            rejections = 0;
             let g_norm = g2.sqrt();
             if g2 > bound2 {
                 counters.majorant_exceedances += 1;
@@ -286,6 +304,7 @@ where
         counters.candidates = candidates;
         counters.collisions = collisions;
         counters.dissipated = dissipated;
+        Ok(())
     }
 
     /// Brings every particle of a lazily forced run up to the present time.
@@ -304,8 +323,10 @@ where
     /// shift, which changes no relative velocity and no observable, and keeps the
     /// rounding of stored velocities relative to their spread), renormalise a
     /// scale-free run whose stored temperature has left the band, and reset the
-    /// majorant to 2 max|v − V|, which bounds every pair's |g| at this instant (it
-    /// lowers the bound as a free gas cools).
+    /// majorant to 2 max|v − V| of the stored velocities (it lowers the bound as a
+    /// free gas cools). Without lazy forcing this bounds every pair's |g| at this
+    /// instant; with it the stored velocities are stale and no strict bound exists,
+    /// so an exceedance is possible: each is counted and raises the bound.
     pub fn maintain(&mut self) {
         let mean = mean_velocity(&self.particles.velocity);
         for v in self.particles.velocity.iter_mut() {
@@ -315,7 +336,16 @@ where
         }
         if F::SCALE_FREE {
             let t = stored_temperature(&self.particles.velocity);
-            if t > 0.0 && !(1.0 / RESCALE_BAND..=RESCALE_BAND).contains(&t) {
+            // The stored temperature was in the band one chunk (one collision per
+            // particle) ago and cooling removes at most a fraction of the energy per
+            // collision: 10⁻²⁰ of it is left only if the velocities have collapsed onto
+            // each other to rounding (rods at α = 0). The gas is frozen; rescaling
+            // would only amplify rounding noise.
+            if t < FROZEN_TEMPERATURE {
+                self.g_max = 0.0;
+                return;
+            }
+            if !(1.0 / RESCALE_BAND..=RESCALE_BAND).contains(&t) {
                 let factor = t.sqrt();
                 for v in self.particles.velocity.iter_mut() {
                     for x in v.iter_mut() {
@@ -355,6 +385,24 @@ where
     }
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::collision::Constant;
+    use crate::forcing::FreeCooling;
+
+    /// Two rods at α = 0 stick after one collision: the engine reports a frozen gas
+    /// instead of rejecting candidates forever.
+    #[test]
+    fn frozen_gas_is_reported() {
+        let config = EngineConfig { particles: 2, density: 1.0, initial_temperature: 1.0 };
+        let mut e = Engine::<_, _, 1>::new(Constant { alpha: 0.0 }, FreeCooling, config, rng::replica_stream(1, 0));
+        assert_eq!(e.run_collisions(1), Ok(()));
+        e.maintain();
+        assert_eq!(e.run_collisions(2), Err(Frozen));
+    }
+}
+
 /// A hint to fetch `x`'s cache line; it changes no result.
 #[inline(always)]
 fn prefetch<T>(x: &T) {
@@ -366,6 +414,10 @@ fn prefetch<T>(x: &T) {
     #[cfg(not(target_arch = "x86_64"))]
     let _ = x;
 }
+
+/// The gas can no longer collide: every relative velocity is zero.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frozen;
 
 /// Mean of a set of vectors, summed in index order.
 pub fn mean_velocity<const D: usize>(velocity: &[[f64; D]]) -> [f64; D] {

@@ -32,8 +32,10 @@ pub struct Estimate {
     pub window: usize,
     /// Standard deviation of the replica means over √R (null for one replica).
     pub stderr_between_replicas: Option<f64>,
-    /// False when the autocorrelation window did not close within the series:
-    /// the error may then be underestimated (run longer).
+    /// False when the autocorrelation window did not close within the series, or
+    /// the series is shorter than 20 τ_int: the error is then the larger of the
+    /// partial-sum estimate and the replica scatter, and may still be too small
+    /// (run longer).
     pub reliable: bool,
 }
 
@@ -69,26 +71,40 @@ pub fn estimate_with_window(series: &[Vec<f64>], min_window: usize) -> Estimate 
     let c0 = autocov(0);
     let (tau, window, reliable) = if c0 > 0.0 && s > 1 {
         let mut tau = 0.5;
-        let mut window = s - 1;
-        let mut closed = false;
+        let mut closed_at = None;
+        // Largest partial sum over the first half of the lags: the fallback when the
+        // window does not close (beyond s/2 the partial sums about the grand mean
+        // lose the slow part again and tend to the replica scatter alone).
+        let mut largest: f64 = 0.5;
         for lag in 1..s {
             tau += autocov(lag) / c0;
+            if lag <= s / 2 {
+                largest = largest.max(tau);
+            }
             if lag >= min_window && lag as f64 >= 5.0 * tau {
-                window = lag;
-                closed = true;
+                closed_at = Some(lag);
                 break;
             }
         }
-        (tau.max(0.5), window, closed)
+        match closed_at {
+            // Reliable only if the series is long against the correlation time.
+            Some(lag) => (tau.max(0.5), lag, s as f64 >= 20.0 * tau),
+            None => (largest, s / 2, false),
+        }
     } else {
         (0.5, 0, s > 1 || r > 1)
     };
-    let stderr = (c0 * 2.0 * tau / total).max(0.0).sqrt();
     let between = (r > 1).then(|| {
         let means: Vec<f64> = series.iter().map(|x| x.iter().sum::<f64>() / s as f64).collect();
         let m = means.iter().sum::<f64>() / r as f64;
         (means.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / ((r - 1) * r) as f64).sqrt()
     });
+    let mut stderr = (c0 * 2.0 * tau / total).max(0.0).sqrt();
+    if !reliable {
+        // When the autocorrelation estimate is in doubt, never report less than the
+        // replicas' own scatter.
+        stderr = stderr.max(between.unwrap_or(0.0));
+    }
     Estimate { mean, stderr, tau_int: tau, window, stderr_between_replicas: between, reliable }
 }
 

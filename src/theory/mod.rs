@@ -18,7 +18,12 @@ pub fn cooling_constant(d: usize) -> f64 {
 
 /// First-Sonine a2 of the white-noise steady state (van Noije & Ernst, Granular
 /// Matter 1, 57, 1998): 16(1−α)(1−2α²) / (73 + 56d − 24dα − 105α + 30(1−α)α²).
+/// In d = 1 the denominator is (1−α)(129 + 30α²): the factor (1−α) is cancelled so
+/// that α = 1 gives the limit −16/159 instead of 0/0.
 pub fn a2_heated(alpha: f64, d: usize) -> f64 {
+    if d == 1 {
+        return 16.0 * (1.0 - 2.0 * alpha * alpha) / (129.0 + 30.0 * alpha * alpha);
+    }
     let d = d as f64;
     16.0 * (1.0 - alpha) * (1.0 - 2.0 * alpha * alpha)
         / (73.0 + 56.0 * d - 24.0 * d * alpha - 105.0 * alpha + 30.0 * (1.0 - alpha) * alpha * alpha)
@@ -26,7 +31,11 @@ pub fn a2_heated(alpha: f64, d: usize) -> f64 {
 
 /// First-Sonine a2 of the homogeneous cooling state (van Noije & Ernst 1998):
 /// 16(1−α)(1−2α²) / (9 + 24d − (41 − 8d)α + 30(1−α)α²).
+/// In d = 1 the denominator is (1−α)(33 + 30α²), cancelled as for the thermostat.
 pub fn a2_cooling(alpha: f64, d: usize) -> f64 {
+    if d == 1 {
+        return 16.0 * (1.0 - 2.0 * alpha * alpha) / (33.0 + 30.0 * alpha * alpha);
+    }
     let d = d as f64;
     16.0 * (1.0 - alpha) * (1.0 - 2.0 * alpha * alpha)
         / (9.0 + 24.0 * d - (41.0 - 8.0 * d) * alpha + 30.0 * (1.0 - alpha) * alpha * alpha)
@@ -115,7 +124,8 @@ mod tests {
             (a2_heated(0.9, 1), -0.0647),
             (a2_cooling(0.8, 2), -0.0219),
             (a2_cooling(0.8, 3), -0.0126),
-            (a2_heated(1.0 - 1e-12, 1), -16.0 / 159.0),
+            (a2_heated(1.0, 1), -16.0 / 159.0),
+            (a2_cooling(1.0, 1), -16.0 / 63.0),
         ];
         for (got, want) in cases {
             assert!((got - want).abs() < 6e-5, "{got} vs {want}");
@@ -129,6 +139,9 @@ mod tests {
         assert!((b - 1.3398).abs() < 1e-4 && (a - 0.6731).abs() < 1e-4);
         assert!((cooling_tail_coefficient(0.0, 2) - 3.19).abs() < 0.01);
         assert!((cooling_tail_coefficient(0.0, 3) - 3.76).abs() < 0.01);
+        // The cancelled 1D forms agree with the general ones away from α = 1.
+        let general = |a: f64| 16.0 * (1.0 - a) * (1.0 - 2.0 * a * a) / (73.0 + 56.0 - 24.0 * a - 105.0 * a + 30.0 * (1.0 - a) * a * a);
+        assert!((a2_heated(0.8, 1) - general(0.8)).abs() < 1e-15);
         // Both a2 vanish at 1/√2 in every dimension.
         for d in 1..=3 {
             assert!(a2_heated(0.5f64.sqrt(), d).abs() < 1e-15);

@@ -4,6 +4,7 @@
 
 use granular::{run, Report, Scene};
 
+#[allow(unused_imports)]
 pub use granular::verification::{free_cooling_scene as free_cooling, thermostat_scene as thermostat};
 
 pub fn run(scene: &Scene) -> Report {
