@@ -1,7 +1,9 @@
 //! Sonine a2 of the white-noise steady state against van Noije & Ernst (1998):
 //! a2 = 16(1−α)(1−2α²)/(73 + 56d − 24dα − 105α + 30(1−α)α²) (PHYSICS.md §6).
 //!
-//! Tolerance: 3σ + allowance, allowance = 0.0025 + 2/N for d = 2, 3:
+//! Tolerance: 3σ + allowance, allowance = 0.0025 + 2/N for d = 2, 3 (at d = 2,
+//! α = 0.8 this is the engine's first acceptance check, with the balance of
+//! tests/balance.rs):
 //! - the first Sonine approximation neglects a3, … and the a2² terms. This code's
 //!   high-precision runs and the independent C reference (verification/README.md)
 //!   find the true a2 below the formula by 0.0005–0.002 everywhere in

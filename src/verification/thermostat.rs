@@ -5,7 +5,7 @@
 use super::plot::{plot, Series, PALETTE};
 use super::{free_cooling_scene, thermostat_scene};
 use crate::converge::converge;
-use crate::observe::fit::linear_fit;
+use crate::observe::fit::quadratic_fit;
 use crate::run;
 use crate::theory;
 use std::fmt::Write as _;
@@ -62,11 +62,11 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
             let e = rep.observables["a2"];
             pts.push(Point { alpha, a2: e.mean, se: e.stderr });
         }
-        let near: Vec<&Point> = pts.iter().filter(|p| CROSSING.contains(&p.alpha)).collect();
+        let near: Vec<&Point> = pts.iter().filter(|p| (0.65..=0.76).contains(&p.alpha)).collect();
         let x: Vec<f64> = near.iter().map(|p| p.alpha).collect();
         let y: Vec<f64> = near.iter().map(|p| p.a2).collect();
         let s: Vec<f64> = near.iter().map(|p| p.se).collect();
-        let fit = linear_fit(&x, &y, &s, 0.5f64.sqrt());
+        let fit = quadratic_fit(&x, &y, &s, 0.5f64.sqrt());
         crossings.push((d, fit));
         scans.push(pts);
     }
@@ -105,11 +105,12 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
     let _ = writeln!(md, "The measured a2 lies below the first-Sonine formula by about 0.001–0.003 in d = 2, 3 at every α, and by more in d = 1, where the approximation is known to be poor. The finite-N bias (≈ −1/N = {:.0e}) is far smaller.\n", -1.0 / n as f64);
 
     let _ = writeln!(md, "## Kurtosis sign change\n");
-    let _ = writeln!(md, "Weighted straight-line fit of a2 at α = {CROSSING:?}; crossing α* = 1/√2 − c0/c1 with its delta-method error. Finite N biases a2 by about −1/N, which moves α* down by about (1/N)/|slope|: add the last column for N → ∞.\n");
-    let _ = writeln!(md, "| d | α* | 95 % interval | (α* − 1/√2)/σ | slope | χ²/dof | finite-N correction | 1/√2 inside? |\n|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "Weighted parabola a2 = c0 + c1 u + c2 u², u = α − 1/√2, through the points with 0.65 ≤ α ≤ 0.76 (those of the table above and α = {CROSSING:?}, each an independent run); its zero α* with the delta-method error. Finite N biases a2 by about −1/N, which moves α* down by about (1/N)/|slope|: add the finite-N column for N → ∞.\n");
+    let _ = writeln!(md, "| d | α* | 95 % interval | (α* − 1/√2)/σ | slope at α* | χ²/dof | finite-N correction | 1/√2 inside? |\n|---|---|---|---|---|---|---|---|");
     for (d, fit) in &crossings {
         let (root, se) = fit.root();
-        let shift = 1.0 / n as f64 / fit.c1.abs();
+        let (slope, slope_se) = fit.slope_at(root);
+        let shift = 1.0 / n as f64 / slope.abs();
         let inside = (root - 0.5f64.sqrt()).abs() <= 1.96 * se;
         let _ = writeln!(
             md,
@@ -117,12 +118,20 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
             root - 1.96 * se,
             root + 1.96 * se,
             (root - 0.5f64.sqrt()) / se,
-            fit.c1,
-            fit.var_c1.sqrt(),
+            slope,
+            slope_se,
             fit.chi2,
             fit.dof,
             if inside { "yes" } else { "**no**" }
         );
+    }
+
+    let _ = writeln!(md, "\nThe points near the crossing (a2 ± stderr):\n\n| α | d = 1 | d = 2 | d = 3 |\n|---|---|---|---|");
+    let mut near: Vec<(usize, f64)> = scans[0].iter().enumerate().filter(|(_, p)| (0.65..=0.76).contains(&p.alpha)).map(|(k, p)| (k, p.alpha)).collect();
+    near.sort_by(|a, b| a.1.total_cmp(&b.1));
+    for (k, alpha) in near {
+        let cell = |d: usize| format!("{:.5} ± {:.5}", scans[d][k].a2, scans[d][k].se);
+        let _ = writeln!(md, "| {alpha} | {} | {} | {} |", cell(0), cell(1), cell(2));
     }
 
     // 2. Balance at α = 0.8.
