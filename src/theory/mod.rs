@@ -110,6 +110,7 @@ pub fn stretched_exponential(nu: f64) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use approx::assert_abs_diff_eq;
 
     /// The values quoted in PHYSICS.md §6, to the digits quoted there.
     #[test]
@@ -130,10 +131,12 @@ mod tests {
         for (got, want) in cases {
             assert!((got - want).abs() < 6e-5, "{got} vs {want}");
         }
-        assert!((beta(3) - PI).abs() < 1e-12 && (beta(2) - 2.0).abs() < 1e-12);
-        assert!((cooling_constant(1) - 2.0 / PI.sqrt()).abs() < 1e-12);
-        assert!((cooling_constant(2) - PI.sqrt()).abs() < 1e-12);
-        assert!((cooling_constant(3) - 4.0 * PI.sqrt() / 3.0).abs() < 1e-12);
+        assert_abs_diff_eq!(beta(1), 1.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(beta(2), 2.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(beta(3), PI, epsilon = 1e-12);
+        assert_abs_diff_eq!(cooling_constant(1), 2.0 / PI.sqrt(), epsilon = 1e-12);
+        assert_abs_diff_eq!(cooling_constant(2), PI.sqrt(), epsilon = 1e-12);
+        assert_abs_diff_eq!(cooling_constant(3), 4.0 * PI.sqrt() / 3.0, epsilon = 1e-12);
         assert!((thermostat_tail_coefficient(0.9, 2, a2_heated(0.9, 2)) - 3.9).abs() < 0.05);
         let (a, b) = stretched_exponential(1.5);
         assert!((b - 1.3398).abs() < 1e-4 && (a - 0.6731).abs() < 1e-4);

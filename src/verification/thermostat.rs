@@ -102,7 +102,21 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
     }
     plot(&out.join("thermostat-a2.svg"), "a2 of the white-noise steady state", "restitution coefficient α", "a2", &series)?;
     let _ = writeln!(md, "\n![a2 against α](thermostat-a2.svg)\n");
-    let _ = writeln!(md, "The measured a2 lies below the first-Sonine formula by about 0.001–0.003 in d = 2, 3 at every α, and by more in d = 1, where the approximation is known to be poor. The finite-N bias (≈ −1/N = {:.0e}) is far smaller.\n", -1.0 / n as f64);
+    for d in 1..=3 {
+        let dev: Vec<f64> = scans[d - 1].iter().map(|p| p.a2 - theory::a2_heated(p.alpha, d)).collect();
+        let sigmas: Vec<f64> = scans[d - 1].iter().zip(&dev).map(|(p, x)| x / p.se).collect();
+        let below = dev.iter().filter(|x| **x < 0.0).count();
+        let _ = writeln!(
+            md,
+            "- d = {d}: measured − first Sonine from {:+.5} to {:+.5} ({:+.1}σ to {:+.1}σ); below the formula at {below} of {} points.",
+            dev.iter().copied().fold(f64::INFINITY, f64::min),
+            dev.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            sigmas.iter().copied().fold(f64::INFINITY, f64::min),
+            sigmas.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            dev.len()
+        );
+    }
+    let _ = writeln!(md, "\nThe finite-N bias (≈ −1/N = {:.0e}) is far smaller than these deviations: they are the truncation of the Sonine expansion (in d = 1 the approximation is known to be poor).\n", -1.0 / n as f64);
 
     let _ = writeln!(md, "## Kurtosis sign change\n");
     let _ = writeln!(md, "Weighted parabola a2 = c0 + c1 u + c2 u², u = α − 1/√2, through the points with 0.65 ≤ α ≤ 0.76 (those of the table above and α = {CROSSING:?}, each an independent run); its zero α* with the delta-method error. Finite N biases a2 by about −1/N, which moves α* down by about (1/N)/|slope|: add the finite-N column for N → ∞.\n");
