@@ -28,7 +28,7 @@ where
     let mut group = c.benchmark_group(name);
     group.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(3));
     for n in SIZES {
-        let config = EngineConfig { particles: n, density: 1.0, initial_temperature };
+        let config = EngineConfig { particles: n, density: 1.0, initial_temperature, rescale_band: granular::engine::RESCALE_BAND };
         let mut prepared = Engine::<R, F, D>::new(rule.clone(), forcing.clone(), config, replica_stream(1, 0));
         for _ in 0..4 {
             let target = prepared.counters().collisions + n as u64 / 2;

@@ -34,6 +34,7 @@ pub mod report;
 pub mod rng;
 pub mod run;
 pub mod scene;
+pub mod special;
 pub mod theory;
 pub mod verification;
 

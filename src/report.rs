@@ -26,10 +26,28 @@ pub struct Report {
     /// Analytic predictions for this scene (PHYSICS.md §6).
     pub theory: BTreeMap<&'static str, f64>,
     pub histograms: BTreeMap<&'static str, Histogram>,
+    /// Tail statistics of the random-restitution models.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tails: Option<Tails>,
     /// T(t) at the snapshots of a cooling run.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub trajectory: Option<Trajectory>,
     pub diagnostics: Diagnostics,
+}
+
+/// Hill estimates at every threshold, the stretched-exponent fit range, and the
+/// joint (α, g̃) counts (correlated rule).
+#[derive(Clone, Debug, Serialize)]
+pub struct Tails {
+    /// Of P(c_x) ~ |c|^(−s): thresholds in |c_x|.
+    pub velocity_hill: Vec<crate::observe::tails::Hill>,
+    /// Of μ(α) ~ α^(−n): thresholds in α.
+    pub alpha_hill: Vec<crate::observe::tails::Hill>,
+    /// The stretched exponent is fitted where stretched_range.0 ≤ P/P(0) ≤ stretched_range.1.
+    pub stretched_range: (f64, f64),
+    pub stretched_bins: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alpha_speed_joint: Option<crate::observe::tails::Joint>,
 }
 
 #[derive(Clone, Debug, Serialize)]

@@ -1,7 +1,8 @@
 //! From a scene to a report: the one place that picks a monomorphised engine for a
 //! scene (`run`), the replica loop, and the merge of replicas in replica order.
 
-use crate::collision::{CollisionRule, Constant};
+use crate::collision::correlated::{Tail, VelocityScale};
+use crate::collision::{CollisionRule, Constant, Correlated, RandomRestitution};
 use crate::engine::{Counters, Engine, EngineConfig};
 use crate::error::InputError;
 use crate::forcing::{Forcing, FreeCooling, WhiteNoise};
@@ -9,10 +10,15 @@ use crate::geometry::{Dim, Geometry, ImpactSampler};
 use crate::observe::{self, HistogramSpec, Recorder};
 use crate::report::{Diagnostics, Report};
 use crate::rng::replica_stream;
-use crate::scene::{CollisionSpec, ForcingSpec, Scene};
+use crate::scene::{CollisionSpec, ForcingSpec, ScaleSpec, Scene, TailSpec};
+use std::sync::Arc;
 use crate::theory;
 use rayon::prelude::*;
 use std::time::Instant;
+
+/// The range of P(c_x)/P(0) over which the stretched exponent is fitted: the five
+/// decades of the experiments (Barrat & Trizac §1), above the histogram's noise.
+pub const STRETCHED_RANGE: (f64, f64) = (1e-5, 0.5);
 
 /// Called with the number of collisions per particle a replica has just completed
 /// (from any thread; used only for progress display, never for results).
@@ -36,18 +42,46 @@ pub fn try_run(scene: &Scene, progress: Progress<'_>) -> Result<Report, InputErr
     }
 }
 
-/// The dispatch on rule × forcing for one dimension.
+/// The dispatch on the rule for one dimension (then on the forcing, below).
 fn run_in_dimension<const D: usize>(scene: &Scene, progress: Progress<'_>) -> Result<Report, InputError>
 where
     Dim<D>: Geometry + ImpactSampler<D>,
 {
-    match (&scene.collision, &scene.forcing) {
-        (CollisionSpec::Constant { alpha }, ForcingSpec::None {}) => {
-            run_model::<_, _, D>(scene, Constant { alpha: *alpha }, FreeCooling, progress)
+    match &scene.collision {
+        CollisionSpec::Constant { alpha } => with_forcing::<_, D>(scene, Constant { alpha: *alpha }, progress),
+        CollisionSpec::Random { mu } => {
+            let mu = Arc::new(mu.build("scene", &scene.base_dir)?);
+            with_forcing::<_, D>(scene, RandomRestitution { mu }, progress)
         }
-        (CollisionSpec::Constant { alpha }, ForcingSpec::WhiteNoise { strength }) => {
-            run_model::<_, _, D>(scene, Constant { alpha: *alpha }, WhiteNoise { strength: *strength }, progress)
+        CollisionSpec::Correlated { alpha0, r, peak, tail, scale, v0 } => {
+            let rule = Correlated {
+                alpha0: *alpha0,
+                r: *r,
+                peak: *peak,
+                tail: match tail {
+                    TailSpec::Continuous => Tail::Continuous,
+                    TailSpec::Plain => Tail::Plain,
+                },
+                scale: match scale {
+                    ScaleSpec::Thermal => VelocityScale::Thermal,
+                    ScaleSpec::Rms => VelocityScale::Rms,
+                },
+                v0: *v0,
+            };
+            with_forcing::<_, D>(scene, rule, progress)
         }
+    }
+}
+
+/// The dispatch on the forcing, for a given rule and dimension.
+fn with_forcing<R, const D: usize>(scene: &Scene, rule: R, progress: Progress<'_>) -> Result<Report, InputError>
+where
+    R: CollisionRule<D>,
+    Dim<D>: Geometry + ImpactSampler<D>,
+{
+    match &scene.forcing {
+        ForcingSpec::None {} => run_model::<_, _, D>(scene, rule, FreeCooling, progress),
+        ForcingSpec::WhiteNoise { strength } => run_model::<_, _, D>(scene, rule, WhiteNoise { strength: *strength }, progress),
     }
 }
 
@@ -70,6 +104,7 @@ where
         particles: scene.particles,
         density: scene.density,
         initial_temperature: initial_temperature(scene),
+        rescale_band: scene.sampling.rescale_band,
     };
     let results: Vec<Result<ReplicaResult, InputError>> = (0..scene.replicas)
         .into_par_iter()
@@ -102,6 +137,9 @@ where
     let chunk = (n as u64 / 2).max(1);
     let histogram = HistogramSpec { bins: scene.sampling.bins, c_max: scene.sampling.c_max };
     let mut recorder = Recorder::new(D, n, histogram);
+    if R::LOGS_RESTITUTION {
+        recorder = recorder.with_tails();
+    }
     for k in 0..=scene.sampling.samples {
         let target = scene.snapshot_target(k);
         while engine.counters().collisions < target {
@@ -138,12 +176,28 @@ pub fn initial_temperature(scene: &Scene) -> f64 {
     }
 }
 
-/// The observables a run of this scene reports (keys of `Report::observables`).
+/// Whether the scene's rule draws random restitution coefficients (heavy tails).
+fn random_rule(scene: &Scene) -> bool {
+    matches!(scene.collision, CollisionSpec::Random { .. } | CollisionSpec::Correlated { .. })
+}
+
+/// The observables a run of this scene reports (keys of `Report::observables`):
+/// the one list `summarise` fills.
 pub fn observable_names(scene: &Scene) -> Vec<&'static str> {
     let mut names = vec!["a2", "kurtosis"];
     match &scene.forcing {
         ForcingSpec::WhiteNoise { .. } => names.extend(["temperature", "injection_rate", "dissipation_rate"]),
-        ForcingSpec::None {} => names.push("reduced_cooling_rate"),
+        ForcingSpec::None {} => {
+            names.push("energy_drift_rate");
+            if matches!(scene.collision, CollisionSpec::Constant { .. }) {
+                names.push("reduced_cooling_rate");
+            }
+        }
+    }
+    match scene.collision {
+        CollisionSpec::Random { .. } => names.extend(["power_law_exponent", "stretched_exponent"]),
+        CollisionSpec::Correlated { .. } => names.extend(["alpha_tail_exponent", "stretched_exponent"]),
+        CollisionSpec::Constant { .. } => {}
     }
     names
 }
@@ -166,11 +220,6 @@ pub fn predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> {
                     "A of P(c) ~ exp(−A c^(3/2)), far tail",
                 ));
             }
-            out.push((
-                "dissipation_rate",
-                d as f64 * strength * (1.0 - 1.0 / scene.particles as f64),
-                "= injection d·D(1 − 1/N) in the centre-of-mass frame (exact)",
-            ));
         }
         (CollisionSpec::Constant { alpha }, ForcingSpec::None {}) => {
             let a2 = theory::a2_cooling(*alpha, d);
@@ -182,9 +231,9 @@ pub fn predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> {
                 "ζ/(n√T) = c_d(1−α²)(1+3a2/16); Haff: T = T0/(1+ζ0 t/2)²",
             ));
             out.push((
-                "cooling_per_collision",
-                theory::cooling_per_collision(*alpha, d, a2),
-                "−d ln T per collision per particle",
+                "energy_drift_rate",
+                -theory::cooling_per_collision(*alpha, d, a2),
+                "d ln T per collision per particle = −ζ/ν (first Sonine)",
             ));
             if *alpha < 1.0 {
                 out.push((
@@ -194,6 +243,41 @@ pub fn predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> {
                 ));
             }
         }
+        (CollisionSpec::Random { mu }, forcing) => {
+            if let Ok(mu) = mu.build("scene", &scene.base_dir) {
+                let mean_square = mu.expectation(|a| a * a);
+                if matches!(forcing, ForcingSpec::None {}) {
+                    out.push((
+                        "energy_drift_rate",
+                        -(1.0 - mean_square) / d as f64,
+                        "−(1 − ⟨α²⟩)/d: Maxwellian estimate only (the law is far from Maxwellian)",
+                    ));
+                }
+                if d == 1 {
+                    let f = |s: f64| mu.expectation(|a| libm::pow((1.0 - a).abs() / 2.0, s - 2.0) + libm::pow((1.0 + a) / 2.0, s - 2.0));
+                    if let Some(root) = theory::tail_balance_roots(f).into_iter().filter(|r| *r > 3.0 + 1e-6).last() {
+                        out.push(("power_law_exponent", root, "larger root of F(s) = 1 (fast-particle balance, PHYSICS.md §6)"));
+                    }
+                }
+            }
+        }
+        (CollisionSpec::Correlated { .. }, _) => {
+            out.push(("alpha_tail_exponent", 3.0, "μ(α) ~ α^(−3): collision-weighted g̃ density ∝ g̃ near 0 (PHYSICS.md §6)"));
+        }
+    }
+    if matches!(scene.forcing, ForcingSpec::WhiteNoise { .. }) {
+        let strength = match scene.forcing {
+            ForcingSpec::WhiteNoise { strength } => strength,
+            _ => 0.0,
+        };
+        out.push((
+            "dissipation_rate",
+            d as f64 * strength * (1.0 - 1.0 / scene.particles as f64),
+            "= injection d·D(1 − 1/N) in the centre-of-mass frame (exact)",
+        ));
+    }
+    if random_rule(scene) {
+        out.push(("stretched_exponent", 1.5, "ν of the experimental stretched exponential (Rouyer & Menon 2000)"));
     }
     out
 }
@@ -201,30 +285,46 @@ pub fn predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> {
 fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> Report {
     let (recorders, results): (Vec<Recorder>, Vec<_>) =
         results.into_iter().map(|r| (r.recorder, (r.counters, r.digest, r.bytes_per_particle))).unzip();
-    let mut observables = std::collections::BTreeMap::new();
     // The slowest observable sets the least autocorrelation window of all: the
-    // temperature in a steady state, the shape (a2) in a cooling state.
+    // temperature in a steady state, the shape (a2) in a scale-free run.
     let window = match &scene.forcing {
         ForcingSpec::WhiteNoise { .. } => observe::temperature(&recorders, 0).window,
         ForcingSpec::None {} => observe::a2(&recorders, 0).window,
     };
-    observables.insert("a2", observe::a2(&recorders, window));
-    observables.insert("kurtosis", observe::kurtosis(&recorders, window));
-    let mut trajectory = None;
-    match &scene.forcing {
-        ForcingSpec::WhiteNoise { strength } => {
-            observables.insert("temperature", observe::temperature(&recorders, window));
-            observables.insert(
-                "injection_rate",
-                observe::Estimate::exact(WhiteNoise { strength: *strength }.injection_rate(scene.dimension)),
-            );
-            observables.insert("dissipation_rate", observe::dissipation_rate(&recorders, window));
+    let c_x = observe::c_x_histogram(&recorders, window);
+    let (velocity_hill, alpha_hill) = if random_rule(scene) {
+        (observe::tails::velocity_hill(&recorders, window), observe::tails::alpha_hill(&recorders, window))
+    } else {
+        (Vec::new(), Vec::new())
+    };
+    let stretched = observe::tails::stretched_exponent(&c_x, STRETCHED_RANGE.0, STRETCHED_RANGE.1);
+    let mut observables = std::collections::BTreeMap::new();
+    let mut missing = Vec::new();
+    for name in observable_names(scene) {
+        let e = match name {
+            "a2" => Some(observe::a2(&recorders, window)),
+            "kurtosis" => Some(observe::kurtosis(&recorders, window)),
+            "temperature" => Some(observe::temperature(&recorders, window)),
+            "injection_rate" => match scene.forcing {
+                ForcingSpec::WhiteNoise { strength } => Some(observe::Estimate::exact(WhiteNoise { strength }.injection_rate(scene.dimension))),
+                _ => None,
+            },
+            "dissipation_rate" => Some(observe::dissipation_rate(&recorders, window)),
+            "reduced_cooling_rate" => Some(observe::reduced_cooling_rate(&recorders, scene.density, window)),
+            "energy_drift_rate" => Some(observe::energy_drift_rate(&recorders, window)),
+            "alpha_tail_exponent" => observe::tails::deepest(&alpha_hill),
+            "power_law_exponent" => observe::tails::extrapolate(&velocity_hill),
+            "stretched_exponent" => stretched.map(|(e, _)| e),
+            other => unreachable!("observable {other} has no estimator"),
+        };
+        // An estimate that the data cannot support (too few tail values) is null
+        // and said in the warnings.
+        if e.is_none() {
+            missing.push(name);
         }
-        ForcingSpec::None {} => {
-            observables.insert("reduced_cooling_rate", observe::reduced_cooling_rate(&recorders, scene.density, window));
-            trajectory = Some(observe::trajectory(&recorders));
-        }
+        observables.insert(name, e.unwrap_or_else(observe::Estimate::missing));
     }
+    let trajectory = matches!(scene.forcing, ForcingSpec::None {}).then(|| observe::trajectory(&recorders));
     let theory = predictions(scene).into_iter().map(|(k, v, _)| (k, v)).collect();
     let mut totals = Counters::default();
     for (c, _, _) in &results {
@@ -240,8 +340,14 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
     }
     let n = scene.particles as f64;
     let mut warnings = Vec::new();
+    for name in &missing {
+        warnings.push(format!(
+            "{name}: not measured: too few values in the tail (fewer than {} above the thresholds, or the fit range holds fewer than 3 bins); run longer or with more particles",
+            observe::tails::MIN_TAIL_COUNT
+        ));
+    }
     for (name, e) in &observables {
-        if !e.reliable {
+        if !e.reliable && !missing.contains(name) {
             warnings.push(format!(
                 "{name}: the run is short against its correlation time (τ_int = {:.1} snapshot intervals, {} snapshots); its error may be underestimated (raise sampling.samples or sampling.interval)",
                 e.tau_int, scene.sampling.samples
@@ -266,7 +372,21 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
         replica_digests: results.iter().map(|(_, d, _)| format!("{d:016x}")).collect(),
         observables,
         theory,
-        histograms: [("c_x", observe::c_x_histogram(&recorders, window))].into_iter().collect(),
+        histograms: {
+            let mut h = std::collections::BTreeMap::new();
+            if random_rule(scene) {
+                h.insert("alpha", observe::tails::alpha_histogram(&recorders, window));
+            }
+            h.insert("c_x", c_x);
+            h
+        },
+        tails: random_rule(scene).then(|| crate::report::Tails {
+            velocity_hill,
+            alpha_hill,
+            stretched_range: STRETCHED_RANGE,
+            stretched_bins: stretched.map_or(0, |(_, n)| n),
+            alpha_speed_joint: observe::tails::joint(&recorders),
+        }),
         trajectory,
         diagnostics: Diagnostics {
             majorant_exceedances: totals.majorant_exceedances,

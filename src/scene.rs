@@ -31,6 +31,9 @@ pub struct Scene {
     pub forcing: ForcingSpec,
     #[serde(default)]
     pub sampling: Sampling,
+    /// Directory of the scene file (tables are read relative to it); not a key.
+    #[serde(skip)]
+    pub base_dir: std::path::PathBuf,
 }
 
 /// `[collision]`: the rule and its parameters.
@@ -39,6 +42,128 @@ pub struct Scene {
 pub enum CollisionSpec {
     /// Smooth spheres, constant normal restitution α ∈ [0, 1].
     Constant { alpha: f64 },
+    /// Random restitution drawn from μ(α) at each collision, independent of g.
+    Random { mu: MuSpec },
+    /// The paper's correlated model μ(α | g̃) (PHYSICS.md §4).
+    Correlated {
+        alpha0: f64,
+        #[serde(rename = "R")]
+        r: f64,
+        /// Probability of α = α0 exactly (default 0).
+        #[serde(default, skip_serializing_if = "is_zero")]
+        peak: f64,
+        #[serde(default)]
+        tail: TailSpec,
+        #[serde(default)]
+        scale: ScaleSpec,
+        /// A fixed physical velocity scale instead of the instantaneous one.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        v0: Option<f64>,
+    },
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
+/// `mu = { family = ... }` of the `random` rule.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(tag = "family", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum MuSpec {
+    Uniform { lo: f64, hi: f64 },
+    Discrete { values: Vec<f64>, weights: Vec<f64> },
+    /// Rows `alpha, weight` of a density, linear between rows; the path is relative to
+    /// the scene file. Lines starting with `#` and a non-numeric header are skipped.
+    Table { file: String },
+}
+
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[serde(rename_all = "kebab-case")]
+pub enum TailSpec {
+    /// exp(−(α² − α0²)g̃²/R): continuous at α0.
+    #[default]
+    Continuous,
+    /// exp(−α²g̃²/R).
+    Plain,
+}
+
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ScaleSpec {
+    /// v0² = 2T.
+    #[default]
+    Thermal,
+    /// v0² = ⟨|v|²⟩.
+    Rms,
+}
+
+impl MuSpec {
+    /// The distribution, reading a table relative to `base` (the scene's directory).
+    /// Errors name the key (or the table file and its line) and the allowed values.
+    pub fn build(&self, source: &str, base: &Path) -> Result<crate::collision::random::Mu, InputError> {
+        use crate::collision::random::Mu;
+        let key = "collision.mu";
+        match self {
+            MuSpec::Uniform { lo, hi } => {
+                if !(lo.is_finite() && hi.is_finite() && *lo >= 0.0 && lo < hi) {
+                    return Err(InputError::new(source, key, format!("uniform needs finite 0 ≤ lo < hi (got lo = {lo}, hi = {hi})")));
+                }
+                Ok(Mu::Uniform { lo: *lo, hi: *hi })
+            }
+            MuSpec::Discrete { values, weights } => {
+                if values.is_empty() || values.len() != weights.len() {
+                    return Err(InputError::new(source, key, format!("discrete needs as many weights as values, at least one (got {} and {})", values.len(), weights.len())));
+                }
+                if let Some(v) = values.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+                    return Err(InputError::new(source, "collision.mu.values", format!("must be finite numbers ≥ 0 (got {v})")));
+                }
+                if let Some(w) = weights.iter().find(|w| !(w.is_finite() && **w >= 0.0)) {
+                    return Err(InputError::new(source, "collision.mu.weights", format!("must be finite numbers ≥ 0 (got {w})")));
+                }
+                if weights.iter().sum::<f64>() <= 0.0 {
+                    return Err(InputError::new(source, "collision.mu.weights", "must not all be zero"));
+                }
+                Ok(Mu::discrete(values, weights))
+            }
+            MuSpec::Table { file } => {
+                let path = base.join(file);
+                let name = path.display().to_string();
+                let text = std::fs::read_to_string(&path)
+                    .map_err(|e| InputError::new(source, "collision.mu.file", format!("cannot read {name}: {e}")))?;
+                let (mut alpha, mut weight) = (Vec::new(), Vec::new());
+                for (k, line) in text.lines().enumerate() {
+                    let line = line.trim();
+                    if line.is_empty() || line.starts_with('#') {
+                        continue;
+                    }
+                    let cells: Vec<&str> = line.split(|c| c == ',' || c == ';' || c == '\t' || c == ' ').filter(|c| !c.is_empty()).collect();
+                    let parsed: Option<Vec<f64>> = cells.iter().map(|c| c.parse::<f64>().ok()).collect();
+                    match parsed {
+                        Some(v) if v.len() == 2 => {
+                            alpha.push(v[0]);
+                            weight.push(v[1]);
+                        }
+                        None if alpha.is_empty() && k == 0 => {} // a header
+                        _ => return Err(InputError::new(&name, format!("line {}", k + 1), "expected two numbers `alpha, weight`")),
+                    }
+                }
+                let bad = |m: String| Err(InputError::new(&name, "", m));
+                if alpha.len() < 2 {
+                    return bad(format!("needs at least two rows `alpha, weight` (got {})", alpha.len()));
+                }
+                if alpha.iter().any(|a| !(a.is_finite() && *a >= 0.0)) || alpha.windows(2).any(|w| w[1] <= w[0]) {
+                    return bad("alpha must be finite, ≥ 0 and strictly increasing".into());
+                }
+                if weight.iter().any(|w| !(w.is_finite() && *w >= 0.0)) {
+                    return bad("weights must be finite numbers ≥ 0".into());
+                }
+                if weight.iter().all(|w| *w == 0.0) {
+                    return bad("weights must not all be zero".into());
+                }
+                Ok(Mu::table(&alpha, &weight))
+            }
+        }
+    }
 }
 
 /// `[forcing]`: how energy is injected between collisions.
@@ -70,6 +195,10 @@ pub struct Sampling {
     /// The histogram covers −c_max ≤ c_x ≤ c_max.
     #[serde(default = "default_c_max")]
     pub c_max: f64,
+    /// Scale-free runs renormalise velocities when the stored temperature leaves
+    /// [1/band, band] (> 1); rescaled observables do not depend on it.
+    #[serde(default = "default_band")]
+    pub rescale_band: f64,
 }
 
 impl Default for Sampling {
@@ -80,6 +209,7 @@ impl Default for Sampling {
             interval: default_interval(),
             bins: default_bins(),
             c_max: default_c_max(),
+            rescale_band: default_band(),
         }
     }
 }
@@ -108,6 +238,9 @@ fn default_bins() -> usize {
 fn default_c_max() -> f64 {
     5.0
 }
+fn default_band() -> f64 {
+    crate::engine::RESCALE_BAND
+}
 
 /// Largest number of particles per replica (indices are drawn as 32-bit words).
 pub const MAX_PARTICLES: usize = 1 << 31;
@@ -124,11 +257,19 @@ impl Scene {
         let source = path.display().to_string();
         let text = std::fs::read_to_string(path)
             .map_err(|e| InputError::new(&source, "", format!("cannot read the scene file: {e}")))?;
-        Scene::parse(&text, &source, overrides)
+        let mut scene = Scene::parse_in(&text, &source, overrides, path.parent().unwrap_or(Path::new(".")))?;
+        scene.base_dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+        Ok(scene)
     }
 
-    /// Parses scene text; `source` names it in errors.
+    /// Parses scene text; `source` names it in errors; tables are read relative to
+    /// the current directory.
     pub fn parse(text: &str, source: &str, overrides: &[String]) -> Result<Scene, InputError> {
+        Scene::parse_in(text, source, overrides, Path::new("."))
+    }
+
+    /// Parses scene text whose tables are relative to `base`.
+    pub fn parse_in(text: &str, source: &str, overrides: &[String], base: &Path) -> Result<Scene, InputError> {
         let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
             let line = e.span().map(|s| 1 + text.as_bytes()[..s.start.min(text.len())].iter().filter(|&&b| b == b'\n').count());
             let key = line.map(|l| format!("line {l}")).unwrap_or_default();
@@ -137,12 +278,13 @@ impl Scene {
         for o in overrides {
             apply_override(&mut table, o)?;
         }
-        let scene: Scene = serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+        let mut scene: Scene = serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
             let key = e.path().to_string();
             let key = if key == "." { String::new() } else { key };
             let message = e.into_inner().message().to_string();
             InputError::new(source, key, explain(&message))
         })?;
+        scene.base_dir = base.to_path_buf();
         scene.validate(source)?;
         Ok(scene)
     }
@@ -164,8 +306,21 @@ impl Scene {
         if let Some(t) = self.initial_temperature {
             positive(source, "initial_temperature", t)?;
         }
-        match self.collision {
-            CollisionSpec::Constant { alpha } => in_range(source, "collision.alpha", alpha, 0.0, 1.0)?,
+        match &self.collision {
+            CollisionSpec::Constant { alpha } => in_range(source, "collision.alpha", *alpha, 0.0, 1.0)?,
+            CollisionSpec::Random { mu } => {
+                mu.build(source, &self.base_dir)?;
+            }
+            CollisionSpec::Correlated { alpha0, r, peak, v0, .. } => {
+                in_range(source, "collision.alpha0", *alpha0, 0.0, 1.0)?;
+                positive(source, "collision.R", *r)?;
+                if !(peak.is_finite() && (0.0..1.0).contains(peak)) {
+                    return err("collision.peak", format!("must be a finite number in [0, 1) (got {peak})"));
+                }
+                if let Some(v) = v0 {
+                    positive(source, "collision.v0", *v)?;
+                }
+            }
         }
         match self.forcing {
             ForcingSpec::None {} => {}
@@ -183,6 +338,9 @@ impl Scene {
             return err("sampling.bins", format!("must be in [1, 1000000] (got {})", s.bins));
         }
         positive(source, "sampling.c_max", s.c_max)?;
+        if !(s.rescale_band.is_finite() && s.rescale_band > 1.0) {
+            return err("sampling.rescale_band", format!("must be a finite number > 1 (got {})", s.rescale_band));
+        }
         if s.interval * self.particles as f64 / 2.0 < 1.0 {
             return err(
                 "sampling.interval",

@@ -7,7 +7,7 @@
 //! so that g'·σ̂ = −α g·σ̂, the tangential relative velocity is unchanged, momentum
 //! is conserved exactly and ΔE = −(1−α²)(g·σ̂)²/4 (PHYSICS.md §4).
 
-use super::{smooth_impulse, CollisionRule, Outcome};
+use super::{smooth_impulse, CollisionRule, Context, Outcome};
 use crate::engine::Particles;
 use crate::geometry::{Dim, Geometry};
 use crate::rng::Stream;
@@ -23,6 +23,8 @@ where
     Dim<D>: Geometry,
 {
     const HAS_SPIN: bool = false;
+    const NEEDS_MEAN_SQUARE: bool = false;
+    const LOGS_RESTITUTION: bool = false;
 
     #[inline(always)]
     fn collide(
@@ -32,6 +34,7 @@ where
         j: usize,
         sigma: &[f64; D],
         g_normal: f64,
+        _context: &Context,
         _rng: &mut Stream,
     ) -> Outcome {
         smooth_impulse(particles, i, j, sigma, g_normal, self.alpha)
@@ -41,6 +44,7 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::collision::Context;
     use crate::geometry::{dot, ImpactSampler};
     use crate::rng::replica_stream;
     use quickcheck::{quickcheck, TestResult};
@@ -75,7 +79,8 @@ mod tests {
         let mut rng = replica_stream(seed, 0);
         let (sigma, gn) = Dim::<D>::impact(&mut rng, &g, norm);
         let mut p = Particles::<D>::new(vec![vi, vj], false, false);
-        let out = Constant { alpha }.collide(&mut p, 0, 1, &sigma, gn, &mut rng);
+        let context = Context { mean_square: f64::NAN, scale: 1.0 };
+        let out = Constant { alpha }.collide(&mut p, 0, 1, &sigma, gn, &context, &mut rng);
         Some((vi, vj, p.velocity[0], p.velocity[1], sigma, out))
     }
 

@@ -5,8 +5,12 @@
 //! if the rule declares `HAS_SPIN` (the engine allocates them only then).
 
 pub mod constant;
+pub mod correlated;
+pub mod random;
 
 pub use constant::Constant;
+pub use correlated::Correlated;
+pub use random::RandomRestitution;
 
 use crate::engine::Particles;
 use crate::geometry::Geometry;
@@ -20,6 +24,19 @@ pub struct Outcome {
     pub delta_energy: f64,
     /// The normal restitution coefficient applied in this collision.
     pub restitution: f64,
+    /// g̃ = |g·σ̂|/v0 where the rule computed it (correlated restitution), else NaN.
+    pub reduced_speed: f64,
+}
+
+/// What the engine knows of the whole gas at the moment of a collision, for rules
+/// that depend on its velocity scale.
+#[derive(Clone, Copy, Debug)]
+pub struct Context {
+    /// ⟨|v|²⟩ of the stored velocities, kept up to date after every collision, and
+    /// only for rules with `NEEDS_MEAN_SQUARE` (NaN otherwise).
+    pub mean_square: f64,
+    /// Physical velocity / stored velocity.
+    pub scale: f64,
 }
 
 /// A collision rule. `collide` is called once per accepted collision with the
@@ -30,7 +47,14 @@ where
 {
     /// Whether particles carry spins for this rule.
     const HAS_SPIN: bool;
+    /// Whether the rule reads `Context::mean_square` (the engine then keeps the sum
+    /// of |v|² up to date after every collision and noise kick).
+    const NEEDS_MEAN_SQUARE: bool;
+    /// Whether the restitution coefficient is random, so that the engine logs the
+    /// values it applies (the collision-weighted μ(α), PHYSICS.md §6).
+    const LOGS_RESTITUTION: bool;
 
+    #[allow(clippy::too_many_arguments)]
     fn collide(
         &self,
         particles: &mut Particles<D>,
@@ -38,6 +62,7 @@ where
         j: usize,
         sigma: &[f64; D],
         g_normal: f64,
+        context: &Context,
         rng: &mut Stream,
     ) -> Outcome;
 }
@@ -66,5 +91,5 @@ where
     }
     particles.velocity[i] = vi;
     particles.velocity[j] = vj;
-    Outcome { delta_energy: -0.25 * (1.0 - alpha * alpha) * g_normal * g_normal, restitution: alpha }
+    Outcome { delta_energy: -0.25 * (1.0 - alpha * alpha) * g_normal * g_normal, restitution: alpha, reduced_speed: f64::NAN }
 }

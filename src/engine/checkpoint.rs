@@ -2,7 +2,7 @@
 //! bits (velocities, spins, clocks, majorant, scale, time, counters and the RNG's
 //! seed, stream and word position), and the digest that identifies it.
 
-use super::{Counters, Engine, Particles};
+use super::{Counters, Engine, Particles, RestitutionLog};
 use crate::collision::CollisionRule;
 use crate::forcing::Forcing;
 use crate::geometry::{Dim, Geometry, ImpactSampler};
@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 pub struct Checkpoint {
     pub dimension: usize,
     pub density: f64,
+    pub rescale_band: f64,
     pub time: f64,
     pub log_scale: f64,
     pub g_max: f64,
@@ -25,6 +26,10 @@ pub struct Checkpoint {
     /// Lazy-update clocks (empty for forcings that need none).
     pub clock: Vec<f64>,
     pub rng: Stream,
+    /// The running Σ|v|² (rules with NEEDS_MEAN_SQUARE; its rounding is part of the
+    /// state, so it is stored, not recomputed).
+    pub sum_v2: f64,
+    pub restitution: Option<RestitutionLog>,
 }
 
 impl<R, F, const D: usize> Engine<R, F, D>
@@ -38,6 +43,7 @@ where
         Checkpoint {
             dimension: D,
             density: self.density,
+            rescale_band: self.rescale_band,
             time: self.time,
             log_scale: self.log_scale,
             g_max: self.g_max,
@@ -47,6 +53,8 @@ where
             spin: p.spin.iter().flat_map(|s| <Dim<D> as Geometry>::spin_components(s).to_vec()).collect(),
             clock: p.clock.clone(),
             rng: self.rng.clone(),
+            sum_v2: self.sum_v2,
+            restitution: self.restitution.clone(),
         }
     }
 
@@ -59,7 +67,8 @@ where
         let clocks_ok = if F::LAZY { c.clock.len() == n } else { c.clock.is_empty() };
         let pair_ok = c.pending.len() == super::LOOKAHEAD
             && c.pending.iter().all(|&(i, j)| (i as usize) < n && (j as usize) < n && i != j);
-        if c.dimension != D || c.velocity.len() != n * D || n < 2 || !spins_ok || !clocks_ok || !pair_ok {
+        let log_ok = c.restitution.is_some() == R::LOGS_RESTITUTION;
+        if c.dimension != D || c.velocity.len() != n * D || n < 2 || !spins_ok || !clocks_ok || !pair_ok || !log_ok {
             return None;
         }
         let velocity = c.velocity.chunks_exact(D).map(|x| x.try_into().unwrap()).collect();
@@ -78,11 +87,14 @@ where
             particles,
             rng: c.rng.clone(),
             density: c.density,
+            rescale_band: c.rescale_band,
             time: c.time,
             log_scale: c.log_scale,
             g_max: c.g_max,
             pending: c.pending.clone().try_into().ok()?,
             counters: c.counters,
+            sum_v2: c.sum_v2,
+            restitution: c.restitution.clone(),
         })
     }
 
@@ -98,7 +110,7 @@ impl Checkpoint {
     pub fn digest(&self) -> u64 {
         let mut h = Fnv::new();
         h.u64(self.dimension as u64);
-        for x in [self.density, self.time, self.log_scale, self.g_max] {
+        for x in [self.density, self.rescale_band, self.time, self.log_scale, self.g_max] {
             h.f64(x);
         }
         let c = &self.counters;
@@ -120,6 +132,15 @@ impl Checkpoint {
         h.bytes(&self.rng.get_seed());
         h.u64(self.rng.get_stream());
         h.bytes(&self.rng.get_word_pos().to_le_bytes());
+        h.f64(self.sum_v2);
+        if let Some(log) = &self.restitution {
+            for x in log.alpha.iter().chain(&log.joint).chain(&log.hill_count) {
+                h.u64(*x);
+            }
+            for x in &log.hill_log_sum {
+                h.f64(*x);
+            }
+        }
         h.0
     }
 }

@@ -11,10 +11,12 @@
 //! [`Engine::snapshot`].
 
 pub mod checkpoint;
+pub mod restitution_log;
 
 pub use checkpoint::Checkpoint;
+pub use restitution_log::RestitutionLog;
 
-use crate::collision::CollisionRule;
+use crate::collision::{CollisionRule, Context};
 use crate::forcing::Forcing;
 use crate::geometry::{dot, Dim, Geometry, ImpactSampler};
 use crate::rng::{self, Stream};
@@ -24,8 +26,8 @@ use serde::{Deserialize, Serialize};
 /// bound is set to this multiple of the largest relative speed it must cover.
 pub const MAJORANT_SAFETY: f64 = 1.1;
 
-/// Free-cooling runs store velocities divided by `scale` and renormalise them to
-/// unit stored temperature when it leaves [1/band, band].
+/// Scale-free runs store velocities divided by `scale` and renormalise them to unit
+/// stored temperature when it leaves [1/band, band]; this is the default band.
 pub const RESCALE_BAND: f64 = 4.0;
 
 /// Stored temperature below which a scale-free gas counts as frozen (see `maintain`).
@@ -101,6 +103,8 @@ pub struct EngineConfig {
     pub density: f64,
     /// Temperature T = ⟨|v|²⟩/d of the initial Maxwellian.
     pub initial_temperature: f64,
+    /// Renormalisation band of scale-free runs (> 1; `RESCALE_BAND` by default).
+    pub rescale_band: f64,
 }
 
 /// One replica: its particles, its own random stream and its clocks.
@@ -114,6 +118,7 @@ where
     particles: Particles<D>,
     rng: Stream,
     density: f64,
+    rescale_band: f64,
     /// Physical time.
     time: f64,
     /// ln(physical velocity / stored velocity): 0 unless F::SCALE_FREE. Kept as a
@@ -126,6 +131,11 @@ where
     /// `counters.candidates % LOOKAHEAD`).
     pending: [(u32, u32); LOOKAHEAD],
     counters: Counters,
+    /// Σ|v|² of the stored velocities, kept up to date after every collision and
+    /// noise kick for rules with `NEEDS_MEAN_SQUARE` (0 otherwise).
+    sum_v2: f64,
+    /// The restitution coefficients applied, for rules with `LOGS_RESTITUTION`.
+    restitution: Option<RestitutionLog>,
 }
 
 /// What observables may read of an engine: velocities brought up to the present,
@@ -136,6 +146,8 @@ pub struct Snapshot<'a, const D: usize> {
     pub log_scale: f64,
     pub time: f64,
     pub counters: Counters,
+    /// Cumulative log of the restitution coefficients applied (random rules only).
+    pub restitution: Option<&'a RestitutionLog>,
 }
 
 impl<R, F, const D: usize> Engine<R, F, D>
@@ -185,12 +197,16 @@ where
             particles,
             rng,
             density: config.density,
+            rescale_band: config.rescale_band,
             time: 0.0,
             log_scale: 0.0,
             g_max: 0.0,
             pending,
             counters: Counters::default(),
+            sum_v2: 0.0,
+            restitution: R::LOGS_RESTITUTION.then(|| RestitutionLog::new(R::NEEDS_MEAN_SQUARE)),
         };
+        engine.refresh_sum_v2();
         engine.refresh_majorant();
         engine
     }
@@ -224,7 +240,8 @@ where
         let n = self.particles.len();
         let scale = libm::exp(self.log_scale);
         let rate_per_gmax = 0.5 * n as f64 * self.density * <Dim<D> as Geometry>::BETA * scale;
-        let Engine { rule, forcing, particles, rng, time, g_max, pending, counters, .. } = self;
+        let Engine { rule, forcing, particles, rng, time, g_max, pending, counters, sum_v2, restitution, .. } = self;
+        let inv_n = 1.0 / n as f64;
         let mut t = *time;
         let mut bound = *g_max;
         let mut bound2 = bound * bound;
@@ -258,12 +275,16 @@ where
                 prefetch(&particles.clock[a]);
                 prefetch(&particles.clock[b]);
                 t += rng::exponential(rng) * mean_wait;
+                let before = if R::NEEDS_MEAN_SQUARE { pair_square(particles, i, j) } else { 0.0 };
                 let dt = t - particles.clock[i];
                 forcing.advance(&mut particles.velocity[i], dt, rng);
                 particles.clock[i] = t;
                 let dt = t - particles.clock[j];
                 forcing.advance(&mut particles.velocity[j], dt, rng);
                 particles.clock[j] = t;
+                if R::NEEDS_MEAN_SQUARE {
+                    *sum_v2 += pair_square(particles, i, j) - before;
+                }
             } else {
                 untimed += 1;
             }
@@ -292,7 +313,28 @@ where
                 mean_wait = 1.0 / (rate_per_gmax * bound);
             }
             let (sigma, g_normal) = Dim::<D>::impact(rng, &g, g_norm);
-            let outcome = rule.collide(particles, i, j, &sigma, g_normal, rng);
+            let context = Context { mean_square: if R::NEEDS_MEAN_SQUARE { *sum_v2 * inv_n } else { f64::NAN }, scale };
+            let outcome = rule.collide(particles, i, j, &sigma, g_normal, &context, rng);
+            // A collision can speed a particle up (always slightly; a lot for α > 1):
+            // keep 2·max|v| a bound (the centre of mass is at rest since `maintain`
+            // and collisions conserve it), so that the fastest pairs, which make the
+            // tails, are never under-sampled.
+            let fastest = dot(&particles.velocity[i], &particles.velocity[i]).max(dot(&particles.velocity[j], &particles.velocity[j]));
+            if 4.0 * fastest > bound2 {
+                bound = 2.0 * fastest.sqrt();
+                bound2 = bound * bound;
+                if untimed > 0 {
+                    t += rng::gamma(rng, untimed as f64) * mean_wait;
+                    untimed = 0;
+                }
+                mean_wait = 1.0 / (rate_per_gmax * bound);
+            }
+            if R::NEEDS_MEAN_SQUARE {
+                *sum_v2 += 2.0 * outcome.delta_energy;
+            }
+            if let Some(log) = restitution.as_mut() {
+                log.record(outcome.restitution, outcome.reduced_speed);
+            }
             dissipated -= outcome.delta_energy * scale2;
             collisions += 1;
         }
@@ -345,7 +387,7 @@ where
                 self.g_max = 0.0;
                 return;
             }
-            if !(1.0 / RESCALE_BAND..=RESCALE_BAND).contains(&t) {
+            if !(1.0 / self.rescale_band..=self.rescale_band).contains(&t) {
                 let factor = t.sqrt();
                 for v in self.particles.velocity.iter_mut() {
                     for x in v.iter_mut() {
@@ -356,7 +398,15 @@ where
                 self.counters.rescalings += 1;
             }
         }
+        self.refresh_sum_v2();
         self.refresh_majorant();
+    }
+
+    /// Recomputes Σ|v|² exactly (it is updated incrementally between maintenances).
+    fn refresh_sum_v2(&mut self) {
+        if R::NEEDS_MEAN_SQUARE {
+            self.sum_v2 = self.particles.velocity.iter().map(|v| dot(v, v)).sum();
+        }
     }
 
     fn refresh_majorant(&mut self) {
@@ -381,8 +431,18 @@ where
             log_scale: self.log_scale,
             time: self.time,
             counters: self.counters,
+            restitution: self.restitution.as_ref(),
         }
     }
+}
+
+/// |v_i|² + |v_j|².
+#[inline(always)]
+fn pair_square<const D: usize>(particles: &Particles<D>, i: usize, j: usize) -> f64
+where
+    Dim<D>: Geometry,
+{
+    dot(&particles.velocity[i], &particles.velocity[i]) + dot(&particles.velocity[j], &particles.velocity[j])
 }
 
 #[cfg(test)]
@@ -395,7 +455,7 @@ mod tests {
     /// instead of rejecting candidates forever.
     #[test]
     fn frozen_gas_is_reported() {
-        let config = EngineConfig { particles: 2, density: 1.0, initial_temperature: 1.0 };
+        let config = EngineConfig { particles: 2, density: 1.0, initial_temperature: 1.0, rescale_band: RESCALE_BAND };
         let mut e = Engine::<_, _, 1>::new(Constant { alpha: 0.0 }, FreeCooling, config, rng::replica_stream(1, 0));
         assert_eq!(e.run_collisions(1), Ok(()));
         e.maintain();

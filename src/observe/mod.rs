@@ -7,6 +7,7 @@
 
 pub mod fit;
 pub mod stats;
+pub mod tails;
 
 pub use stats::{estimate, estimate_with_window, ratio_estimate, Estimate};
 
@@ -50,6 +51,9 @@ pub struct Recorder {
     /// Fraction of components outside the histogram range.
     pub outside: Vec<f64>,
     pub counters: Counters,
+    /// Tail statistics, for models with heavy tails (random restitution): per
+    /// snapshot, the velocity Hill sums and the cumulative restitution log.
+    pub tails: Option<tails::TailRecorder>,
 }
 
 impl Recorder {
@@ -68,7 +72,14 @@ impl Recorder {
             density: vec![Vec::new(); histogram.bins],
             outside: Vec::new(),
             counters: Counters::default(),
+            tails: None,
         }
+    }
+
+    /// Also record the tail statistics of `tails.rs` at every snapshot.
+    pub fn with_tails(mut self) -> Self {
+        self.tails = Some(tails::TailRecorder::default());
+        self
     }
 
     /// Measures one snapshot: T = ⟨|u|²⟩/d, a2 = (d/(d+2))⟨|u|⁴⟩/⟨|u|²⟩² − 1,
@@ -124,6 +135,9 @@ impl Recorder {
         self.time.push(snap.time);
         self.dissipated.push(snap.counters.dissipated / nf);
         self.counters = snap.counters;
+        if let Some(t) = self.tails.as_mut() {
+            t.record(snap.velocity, &mean, to_c, snap.restitution);
+        }
     }
 
     /// Number of averaged snapshots (entry 0 excluded).
@@ -159,6 +173,16 @@ pub fn kurtosis(recorders: &[Recorder], window: usize) -> Estimate {
 /// sampling intervals (measured directly from the collisions).
 pub fn dissipation_rate(recorders: &[Recorder], window: usize) -> Estimate {
     ratio_estimate(&increments(recorders, |r| r.dissipated.clone()), &increments(recorders, |r| r.time.clone()), window)
+}
+
+/// d ln T per collision per particle of a scale-free run: Σ Δln T / Σ Δτ over the
+/// sampling intervals (τ = collisions per particle). Negative when the gas cools.
+pub fn energy_drift_rate(recorders: &[Recorder], window: usize) -> Estimate {
+    ratio_estimate(
+        &increments(recorders, |r| r.ln_temperature.clone()),
+        &increments(recorders, |r| r.collisions_per_particle.clone()),
+        window,
+    )
 }
 
 /// ζ/(nσ^(d−1)√T) of a cooling gas from d(T^(−1/2))/dt = ζ/(2√T):

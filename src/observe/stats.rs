@@ -40,6 +40,11 @@ pub struct Estimate {
 }
 
 impl Estimate {
+    /// No estimate: the data cannot support one (serialised with null fields).
+    pub fn missing() -> Self {
+        Estimate { mean: f64::NAN, stderr: f64::NAN, tau_int: f64::NAN, window: 0, stderr_between_replicas: None, reliable: false }
+    }
+
     /// An exact value (no statistical error), such as the injection of white noise.
     pub fn exact(value: f64) -> Self {
         Estimate { mean: value, stderr: 0.0, tau_int: 0.0, window: 0, stderr_between_replicas: None, reliable: true }

@@ -107,6 +107,42 @@ pub fn stretched_exponential(nu: f64) -> (f64, f64) {
     (a, b)
 }
 
+/// Roots s > 2 of F(s) = 1 for the power-law tail P(v) ~ |v|^(−s) of the 1D gas with
+/// uncorrelated random restitution (PHYSICS.md §6, derived there from the balance of
+/// fast particles): F(s) = ∫μ(α)[(|1−α|/2)^(s−2) + ((1+α)/2)^(s−2)]dα, with F(2) = 2.
+/// A fast particle of speed v meets a slow one and leaves with (1−α)v/2 while its
+/// partner gets (1+α)v/2; a density ∝ v^(−s) is stationary under this loss and gain
+/// (in the scale-invariant state, whose rescaling does not change the exponent) when
+/// F(s) = 1. F is convex; the roots are found by a scan in steps of 0.01 on (2, 60]
+/// and bisection. The physical exponent is the larger root above 3 (PHYSICS.md §6).
+pub fn tail_balance_roots(f: impl Fn(f64) -> f64) -> Vec<f64> {
+    let mut roots = Vec::new();
+    let g = |s: f64| f(s) - 1.0;
+    let mut a = 2.0 + 1e-9;
+    let mut ga = g(a);
+    while a < 60.0 {
+        let b = a + 0.01;
+        let gb = g(b);
+        if ga == 0.0 {
+            roots.push(a);
+        } else if ga * gb < 0.0 {
+            let (mut lo, mut hi) = (a, b);
+            for _ in 0..60 {
+                let m = 0.5 * (lo + hi);
+                if g(m) * ga > 0.0 {
+                    lo = m;
+                } else {
+                    hi = m;
+                }
+            }
+            roots.push(0.5 * (lo + hi));
+        }
+        a = b;
+        ga = gb;
+    }
+    roots
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -150,6 +186,29 @@ mod tests {
             assert!(a2_heated(0.5f64.sqrt(), d).abs() < 1e-15);
             assert!(a2_cooling(0.5f64.sqrt(), d).abs() < 1e-15);
         }
+    }
+
+    /// PHYSICS.md §6: μ uniform on [0, 1.6] has roots 3.43 and 6.94; F(4) = (1+⟨α²⟩)/2.
+    #[test]
+    fn tail_balance_uniform_mu() {
+        let (lo, hi) = (0.0f64, 1.6f64);
+        // ∫ over a uniform μ by Simpson (2000 panels).
+        let mean = |f: &dyn Fn(f64) -> f64| {
+            let m = 2000;
+            let h = (hi - lo) / m as f64;
+            let mut s = f(lo) + f(hi);
+            for k in 1..m {
+                s += f(lo + k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
+            }
+            s * h / 3.0 / (hi - lo)
+        };
+        let f = |s: f64| mean(&|a: f64| libm::pow((1.0 - a).abs() / 2.0, s - 2.0) + libm::pow((1.0 + a) / 2.0, s - 2.0));
+        let roots = tail_balance_roots(f);
+        println!("roots of F(s) = 1 for μ uniform on [0, 1.6]: {roots:?}");
+        assert_eq!(roots.len(), 2);
+        assert!((roots[0] - 3.43).abs() < 0.01 && (roots[1] - 6.94).abs() < 0.01);
+        let mean_square = mean(&|a| a * a);
+        assert!((f(4.0) - (1.0 + mean_square) / 2.0).abs() < 1e-9);
     }
 
     /// ζ0/ν = (1−α²)/d for a Maxwellian, independently of the constants' forms.

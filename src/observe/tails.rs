@@ -1,0 +1,216 @@
+//! Heavy tails (random restitution, PHYSICS.md §6, §8): Hill estimates of the power
+//! law of P(c_x) and of the collision-weighted μ(α), the μ(α) histogram and the
+//! joint (α, g̃) counts, and the stretched-exponent fit of P(c_x).
+//!
+//! Hill: for a density ∝ x^(−s) above a threshold t, ln(x/t) is exponential with
+//! mean 1/(s − 1), so s − 1 = count / Σ ln(x/t). Each snapshot interval gives a count
+//! and a sum; their ratio of totals, with the delta-method error of `stats.rs`, is
+//! s − 1. Estimates at finite thresholds sit below the asymptotic exponent (PHYSICS.md
+//! §8): they are reported for every threshold, and extrapolated linearly in 1/t.
+
+use super::fit::linear_fit;
+use super::stats::{estimate_with_window, ratio_estimate, Estimate};
+use super::{Histogram, Recorder};
+use crate::engine::restitution_log::{self as rl, RestitutionLog};
+use serde::Serialize;
+
+/// Thresholds of |c_x| (units of √(2T)) for the Hill estimates of P(c_x).
+pub const VELOCITY_THRESHOLDS: [f64; 7] = [2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0];
+/// Fewest values above a threshold for its Hill estimate to enter fits.
+pub const MIN_TAIL_COUNT: f64 = 1000.0;
+
+/// What a replica records for the tails at each snapshot.
+#[derive(Clone, Debug, Default)]
+pub struct TailRecorder {
+    /// Per snapshot: counts of |c_x| > t and Σ ln(|c_x|/t), per velocity threshold.
+    pub velocity_count: Vec<Vec<f64>>,
+    pub velocity_log_sum: Vec<Vec<f64>>,
+    /// Per snapshot: the cumulative restitution log (random rules only).
+    pub log: Vec<RestitutionLog>,
+}
+
+impl TailRecorder {
+    pub fn record<const D: usize>(&mut self, velocity: &[[f64; D]], mean: &[f64; D], to_c: f64, log: Option<&RestitutionLog>) {
+        let mut count = vec![0.0; VELOCITY_THRESHOLDS.len()];
+        let mut sum = vec![0.0; VELOCITY_THRESHOLDS.len()];
+        for v in velocity {
+            for k in 0..D {
+                let c = ((v[k] - mean[k]) * to_c).abs();
+                if c > VELOCITY_THRESHOLDS[0] {
+                    for (j, t) in VELOCITY_THRESHOLDS.iter().enumerate() {
+                        if c > *t {
+                            count[j] += 1.0;
+                            sum[j] += libm::log(c / t);
+                        }
+                    }
+                }
+            }
+        }
+        self.velocity_count.push(count);
+        self.velocity_log_sum.push(sum);
+        if let Some(l) = log {
+            self.log.push(l.clone());
+        }
+    }
+}
+
+/// A Hill estimate of the exponent s of a density ∝ x^(−s) above one threshold.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Hill {
+    pub threshold: f64,
+    /// Values above the threshold, all replicas and snapshots.
+    pub count: f64,
+    pub exponent: Estimate,
+}
+
+/// Hill estimates from per-interval counts and log sums (outer index replica, inner
+/// interval), at each threshold.
+fn hill(thresholds: &[f64], count: &[Vec<Vec<f64>>], sum: &[Vec<Vec<f64>>], window: usize) -> Vec<Hill> {
+    (0..thresholds.len())
+        .map(|j| {
+            let num: Vec<Vec<f64>> = count.iter().map(|r| r.iter().map(|x| x[j]).collect()).collect();
+            let den: Vec<Vec<f64>> = sum.iter().map(|r| r.iter().map(|x| x[j]).collect()).collect();
+            let total: f64 = num.iter().flatten().sum();
+            let mut e = ratio_estimate(&num, &den, window);
+            e.mean += 1.0;
+            Hill { threshold: thresholds[j], count: total, exponent: e }
+        })
+        .filter(|h| h.count > 0.0 && h.exponent.mean.is_finite())
+        .collect()
+}
+
+/// Hill estimates of the tail of P(c_x) at `VELOCITY_THRESHOLDS` (snapshots after the
+/// warm-up; each snapshot is one sample of all components).
+pub fn velocity_hill(recorders: &[Recorder], window: usize) -> Vec<Hill> {
+    let pick = |f: &dyn Fn(&TailRecorder) -> &Vec<Vec<f64>>| -> Vec<Vec<Vec<f64>>> {
+        recorders.iter().map(|r| f(r.tails.as_ref().expect("tails recorded"))[1..].to_vec()).collect()
+    };
+    hill(&VELOCITY_THRESHOLDS, &pick(&|t| &t.velocity_count), &pick(&|t| &t.velocity_log_sum), window)
+}
+
+/// Per-interval differences of the restitution logs of every replica.
+fn log_increments(recorders: &[Recorder], f: impl Fn(&RestitutionLog) -> Vec<f64>) -> Vec<Vec<Vec<f64>>> {
+    recorders
+        .iter()
+        .map(|r| {
+            let logs = &r.tails.as_ref().expect("tails recorded").log;
+            logs.windows(2).map(|w| f(&w[1]).iter().zip(f(&w[0])).map(|(a, b)| a - b).collect()).collect()
+        })
+        .collect()
+}
+
+/// Hill estimates of the tail of the collision-weighted μ(α).
+pub fn alpha_hill(recorders: &[Recorder], window: usize) -> Vec<Hill> {
+    let count = log_increments(recorders, |l| l.hill_count.iter().map(|x| *x as f64).collect());
+    let sum = log_increments(recorders, |l| l.hill_log_sum.clone());
+    hill(&rl::HILL_THRESHOLDS, &count, &sum, window)
+}
+
+/// The exponent at the largest threshold with at least `MIN_TAIL_COUNT` values.
+pub fn deepest(h: &[Hill]) -> Option<Estimate> {
+    h.iter().rev().find(|x| x.count >= MIN_TAIL_COUNT).map(|x| x.exponent)
+}
+
+/// Linear extrapolation of Hill estimates in 1/threshold to 1/t → 0, over the
+/// thresholds with at least `MIN_TAIL_COUNT` values (at least three).
+pub fn extrapolate(h: &[Hill]) -> Option<Estimate> {
+    let good: Vec<&Hill> = h.iter().filter(|x| x.count >= MIN_TAIL_COUNT && x.exponent.stderr > 0.0).collect();
+    if good.len() < 3 {
+        return None;
+    }
+    let x: Vec<f64> = good.iter().map(|h| 1.0 / h.threshold).collect();
+    let y: Vec<f64> = good.iter().map(|h| h.exponent.mean).collect();
+    let s: Vec<f64> = good.iter().map(|h| h.exponent.stderr).collect();
+    let f = linear_fit(&x, &y, &s, 0.0);
+    // Estimates at different thresholds share data (nested tails): the fit error
+    // treats them as independent and is scaled by √(χ²/ν) when that exceeds 1.
+    let inflate = (f.chi2 / f.dof.max(1) as f64).sqrt().max(1.0);
+    Some(Estimate {
+        mean: f.c0,
+        stderr: f.var_c0.sqrt() * inflate,
+        tau_int: f64::NAN,
+        window: 0,
+        stderr_between_replicas: None,
+        reliable: good.iter().all(|h| h.exponent.reliable),
+    })
+}
+
+/// The collision-weighted μ(α) on logarithmic bins: density per unit α, with errors.
+pub fn alpha_histogram(recorders: &[Recorder], window: usize) -> Histogram {
+    let counts = log_increments(recorders, |l| l.alpha.iter().map(|x| *x as f64).collect());
+    let bins = rl::ALPHA_BINS;
+    let edges: Vec<f64> = (1..=bins + 1).map(rl::RestitutionLog::alpha_edge).collect();
+    let mut density = Vec::new();
+    let mut stderr = Vec::new();
+    for k in 1..=bins {
+        let width = edges[k] - edges[k - 1];
+        // Fraction of each interval's collisions in bin k, per unit α.
+        let series: Vec<Vec<f64>> = counts
+            .iter()
+            .map(|r| r.iter().map(|c| c[k] / c.iter().sum::<f64>().max(1.0) / width).collect())
+            .collect();
+        let e = estimate_with_window(&series, window);
+        density.push(e.mean);
+        stderr.push(e.stderr);
+    }
+    let outside = {
+        let all: f64 = counts.iter().flatten().map(|c| c.iter().sum::<f64>()).sum();
+        let out: f64 = counts.iter().flatten().map(|c| c[0] + c[bins + 1]).sum();
+        out / all.max(1.0)
+    };
+    Histogram { edges, density, stderr, outside }
+}
+
+/// Collision counts per (α, g̃) bin, all replicas, at the end of the run (the inset of
+/// the paper's Fig. 1), with the bin edges.
+#[derive(Clone, Debug, Serialize)]
+pub struct Joint {
+    pub alpha_edges: Vec<f64>,
+    pub speed_edges: Vec<f64>,
+    /// counts[a][g] for the inner bins (under- and overflow dropped).
+    pub counts: Vec<Vec<u64>>,
+}
+
+pub fn joint(recorders: &[Recorder]) -> Option<Joint> {
+    let last: Vec<&RestitutionLog> = recorders.iter().filter_map(|r| r.tails.as_ref()?.log.last()).collect();
+    if last.is_empty() || last[0].joint.is_empty() {
+        return None;
+    }
+    let width = rl::SPEED_BINS + 2;
+    let counts = (1..=rl::ALPHA_BINS)
+        .map(|a| (1..=rl::SPEED_BINS).map(|g| last.iter().map(|l| l.joint[a * width + g]).sum()).collect())
+        .collect();
+    Some(Joint {
+        alpha_edges: (1..=rl::ALPHA_BINS + 1).map(rl::RestitutionLog::alpha_edge).collect(),
+        speed_edges: (1..=rl::SPEED_BINS + 1).map(rl::RestitutionLog::speed_edge).collect(),
+        counts,
+    })
+}
+
+/// Fit of ln(−ln(P/P0)) = ln β + ν ln|c| over the c_x histogram bins with
+/// `lo` ≤ P/P0 ≤ `hi` (both sides of c = 0 pooled by symmetry; P0 from the two
+/// central bins). Returns ν with its error, and the number of bins used.
+pub fn stretched_exponent(h: &Histogram, lo: f64, hi: f64) -> Option<(Estimate, usize)> {
+    let n = h.density.len();
+    let p0 = 0.5 * (h.density[n / 2 - 1] + h.density[n / 2]);
+    let (mut x, mut y, mut s) = (Vec::new(), Vec::new(), Vec::new());
+    for k in 0..n {
+        let c = 0.5 * (h.edges[k] + h.edges[k + 1]);
+        let p = h.density[k];
+        let r = p / p0;
+        if c.abs() < 0.25 || !(lo..=hi).contains(&r) || h.stderr[k] <= 0.0 {
+            continue;
+        }
+        let l = -libm::log(r);
+        x.push(libm::log(c.abs()));
+        y.push(libm::log(l));
+        s.push(h.stderr[k] / (p * l));
+    }
+    if x.len() < 3 {
+        return None;
+    }
+    let f = linear_fit(&x, &y, &s, 0.0);
+    let inflate = (f.chi2 / f.dof.max(1) as f64).sqrt().max(1.0);
+    let e = Estimate { mean: f.c1, stderr: f.var_c1.sqrt() * inflate, tau_int: f64::NAN, window: 0, stderr_between_replicas: None, reliable: true };
+    Some((e, x.len()))
+}
