@@ -278,10 +278,19 @@ impl Scene {
         for o in overrides {
             apply_override(&mut table, o)?;
         }
-        let mut scene: Scene = serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
-            let key = e.path().to_string();
-            let key = if key == "." { String::new() } else { key };
+        let mut scene: Scene = serde_path_to_error::deserialize(toml::Value::Table(table.clone())).map_err(|e| {
+            let mut key = e.path().to_string();
+            if key == "." {
+                key = String::new();
+            }
             let message = e.into_inner().message().to_string();
+            // Inside tagged tables serde loses the path of a bad value: find the key
+            // that holds it.
+            if let Some(value) = message.strip_prefix("unknown variant `").and_then(|m| m.split('`').next()) {
+                if let Some(found) = find_string(&table, value, "") {
+                    key = found;
+                }
+            }
             InputError::new(source, key, explain(&message))
         })?;
         scene.base_dir = base.to_path_buf();
@@ -412,6 +421,23 @@ fn in_range(source: &str, key: &str, x: f64, lo: f64, hi: f64) -> Result<(), Inp
     } else {
         Err(InputError::new(source, key, format!("must be a finite number in [{lo}, {hi}] (got {x})")))
     }
+}
+
+/// The dotted key of the first string value equal to `value` in a table.
+fn find_string(table: &toml::Table, value: &str, prefix: &str) -> Option<String> {
+    for (k, v) in table {
+        let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+        match v {
+            toml::Value::String(s) if s == value => return Some(key),
+            toml::Value::Table(t) => {
+                if let Some(found) = find_string(t, value, &key) {
+                    return Some(found);
+                }
+            }
+            _ => {}
+        }
+    }
+    None
 }
 
 /// Rewrites serde's messages for the cases users meet most.

@@ -34,6 +34,47 @@ samples = 8
 interval = 0.5
 "#;
 
+const RRC: &str = r#"
+dimension = 1
+particles = 400
+[collision]
+rule = "random"
+mu = { family = "uniform", lo = 0.0, hi = 1.6 }
+[forcing]
+kind = "none"
+"#;
+
+const CORRELATED: &str = r#"
+dimension = 1
+particles = 400
+[collision]
+rule = "correlated"
+alpha0 = 0.85
+R = 3.0
+[forcing]
+kind = "none"
+"#;
+
+/// A table μ read relative to the scene file, and the random rules' JSON.
+#[test]
+fn random_rules_run_and_report_tails() {
+    let dir = scratch("rrc");
+    std::fs::write(dir.join("mu.csv"), "alpha,weight\n# a triangle\n0.0,0\n0.8,1\n1.6,0\n").unwrap();
+    let scene = write_scene(&dir, "table.toml", &RRC.replace("mu = { family = \"uniform\", lo = 0.0, hi = 1.6 }", "mu = { family = \"table\", file = \"mu.csv\" }"));
+    let out = granular(&["run", &scene, "--json", "--set", "sampling.samples=20", "--set", "sampling.warmup=5"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["observables"]["energy_drift_rate"]["mean"].is_f64());
+    assert!(v["tails"]["velocity_hill"].is_array());
+    assert!(v["histograms"]["alpha"]["density"].is_array());
+    let c = write_scene(&dir, "correlated.toml", CORRELATED);
+    let out = granular(&["run", &c, "--json", "--set", "sampling.samples=20", "--set", "sampling.warmup=5"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["tails"]["alpha_speed_joint"]["counts"].is_array());
+    assert_eq!(v["theory"]["alpha_tail_exponent"], 3.0);
+}
+
 fn write_scene(dir: &Path, name: &str, text: &str) -> String {
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
@@ -205,6 +246,15 @@ fn bad_input_exits_2_with_a_clear_message() {
         ("memory", SMALL.into(), vec!["--set", "particles=2000000000", "--set", "replicas=64"], vec!["particles", "GiB"]),
         ("cooling-depth", SMALL.replace("kind = \"white-noise\"\nstrength = 1.0", "kind = \"none\""), vec!["--set", "sampling.samples=100000"], vec!["sampling", "e^(−"]),
         ("rods-stick", SMALL.replace("kind = \"white-noise\"\nstrength = 1.0", "kind = \"none\"").replace("dimension = 2", "dimension = 1"), vec!["--set", "collision.alpha=0"], vec!["collision.alpha", "freezes"]),
+        ("mu-lo-hi", RRC.replace("lo = 0.0, hi = 1.6", "lo = 1.2, hi = 0.4"), vec![], vec!["collision.mu", "lo < hi"]),
+        ("mu-weights", RRC.replace("mu = { family = \"uniform\", lo = 0.0, hi = 1.6 }", "mu = { family = \"discrete\", values = [0.5, 1.5], weights = [1.0, -2.0] }"), vec![], vec!["collision.mu.weights", "≥ 0"]),
+        ("mu-table", RRC.replace("mu = { family = \"uniform\", lo = 0.0, hi = 1.6 }", "mu = { family = \"table\", file = \"no-such-mu.csv\" }"), vec![], vec!["collision.mu.file", "no-such-mu.csv"]),
+        ("mu-family", RRC.replace("family = \"uniform\"", "family = \"gamma\""), vec![], vec!["collision.mu.family", "gamma", "uniform"]),
+        ("rrc-r", CORRELATED.replace("R = 3.0", "R = 0.0"), vec![], vec!["collision.R", "> 0"]),
+        ("rrc-alpha0", CORRELATED.replace("alpha0 = 0.85", "alpha0 = 1.2"), vec![], vec!["collision.alpha0", "[0, 1]"]),
+        ("rrc-peak", CORRELATED.into(), vec!["--set", "collision.peak=1.0"], vec!["collision.peak", "[0, 1)"]),
+        ("rrc-tail", CORRELATED.into(), vec!["--set", "collision.tail=\"fat\""], vec!["collision.tail", "fat"]),
+        ("band", SMALL.into(), vec!["--set", "sampling.rescale_band=1.0"], vec!["sampling.rescale_band", "> 1"]),
         ("missing-file", String::new(), vec![], vec!["cannot read", "does-not-exist.toml"]),
     ];
     for (name, text, extra, words) in cases {

@@ -124,3 +124,57 @@ fn rescaling_band_changes_nothing() {
         assert!((x.mean - y.mean).abs() < 3.0 * se, "{name} depends on the rescaling band");
     }
 }
+
+/// (e) The balancing R*: with the instantaneous v0 the model is scale invariant and
+/// the temperature drifts unless R = R*, where heating and cooling balance (PHYSICS.md
+/// §4). For α0 = 0.85 and 0.9 and both velocity scales: the drift per collision at
+/// four R around R*, a weighted straight line, its zero R* with error; kurtosis and
+/// ν at R* printed. Asserted: R*(rms) = 2 R*(thermal) (in 1D v0² differs by 2, which
+/// is R ↔ 2R, exactly), within 3σ; and the fixed-v0 variant at R = R*(thermal),
+/// v0 = 1 settles where 2T = v0² (so that its g̃ is the instantaneous one at R*), with
+/// the kurtosis of the instantaneous model at R*.
+#[test]
+fn balancing_r_star() {
+    use granular::observe::fit::linear_fit;
+    let r_star = |alpha0: f64, scale: &str, grid: [f64; 4], seed: u64| -> (f64, f64) {
+        let (mut x, mut y, mut s) = (Vec::new(), Vec::new(), Vec::new());
+        for (k, r) in grid.iter().enumerate() {
+            let rep = run(&scene(&format!("rule = \"correlated\"\nalpha0 = {alpha0}\nR = {r}\nscale = \"{scale}\""), 10_000, 4, 200, seed + k as u64, &["sampling.c_max=10"]));
+            let e = rep.observables["energy_drift_rate"];
+            x.push(*r);
+            y.push(e.mean);
+            s.push(e.stderr);
+        }
+        let f = linear_fit(&x, &y, &s, grid[1]);
+        let (root, se) = f.root();
+        println!("  α0 = {alpha0}, {scale}: drift at R = {grid:?}: {:?}; χ² = {:.2}/{}", y.iter().map(|v| format!("{v:+.4}")).collect::<Vec<_>>(), f.chi2, f.dof);
+        (root, se)
+    };
+    for (k, alpha0) in [0.85, 0.9].into_iter().enumerate() {
+        let seed = 100 + 20 * k as u64;
+        let thermal = r_star(alpha0, "thermal", [3.2, 3.4, 3.6, 3.8], seed);
+        let rms = r_star(alpha0, "rms", [6.4, 6.8, 7.2, 7.6], seed + 10);
+        let at = run(&scene(&format!("rule = \"correlated\"\nalpha0 = {alpha0}\nR = {}", thermal.0), 10_000, 4, 200, seed + 5, &["sampling.c_max=10"]));
+        let kurt = at.observables["kurtosis"];
+        let nu = at.observables["stretched_exponent"];
+        println!(
+            "FINDING α0 = {alpha0}: R* = {:.3} ± {:.3} (v0² = 2T), {:.3} ± {:.3} (v0² = ⟨v²⟩); at R*: kurtosis {:.4} ± {:.4}, ν {:.3} ± {:.3}; the paper's range is 2 ≤ R ≤ 4",
+            thermal.0, thermal.1, rms.0, rms.1, kurt.mean, kurt.stderr, nu.mean, nu.stderr
+        );
+        let combined = (rms.1 * rms.1 / 4.0 + thermal.1 * thermal.1).sqrt();
+        check(&format!("α0 = {alpha0}: R*(rms)/2 − R*(thermal)"), rms.0 / 2.0 - thermal.0, combined, 0.0, 3.0, 0.0);
+        if k == 0 {
+            let fixed = run(&scene(&format!("rule = \"correlated\"\nalpha0 = {alpha0}\nR = {}\nv0 = 1.0", thermal.0), 10_000, 4, 200, seed + 6, &["sampling.c_max=10"]));
+            let tr = fixed.trajectory.as_ref().unwrap();
+            let half = tr.temperature.len() / 2;
+            let t_ss = tr.temperature[half..].iter().sum::<f64>() / (tr.temperature.len() - half) as f64;
+            let t_se = tr.temperature_stderr[half..].iter().map(|s| s.unwrap()).sum::<f64>() / (tr.temperature.len() - half) as f64;
+            // T_ss = (v0²/2)·R_used/R*_true: the error of R* moves it by 0.5·σ(R*)/R*.
+            check("fixed v0 = 1 at R*: steady T (2T = v0²)", t_ss, t_se, 0.5, 3.0, 3.0 * 0.5 * thermal.1 / thermal.0);
+            let kf = fixed.observables["kurtosis"];
+            let se = (kf.stderr * kf.stderr + kurt.stderr * kurt.stderr).sqrt();
+            // dK/dR ≈ 0.35 (kurtosis 0.37 at R = 3, 0.72 at R = 4): the error of R* enters too.
+            check("fixed v0 at R*: kurtosis vs instantaneous model at R*", kf.mean, se, kurt.mean, 3.0, 3.0 * 0.35 * thermal.1);
+        }
+    }
+}
