@@ -51,8 +51,9 @@ enum Command {
     },
     /// Run the high-precision verification and write its report with figures.
     Report {
-        /// Which report: `thermostat` (a2(α), crossings, balance, Haff, convergence).
-        #[arg(value_parser = ["thermostat"])]
+        /// Which report: `thermostat` (a2(α), crossings, balance, Haff, convergence) or
+        /// `rrc` (random restitution: tails, shape against R, R*).
+        #[arg(value_parser = ["thermostat", "rrc"])]
         which: String,
         /// quick (about a minute) or full (the committed report).
         #[arg(long, default_value = "quick", value_parser = ["quick", "full"])]
@@ -148,15 +149,17 @@ fn execute(command: Command) -> Result<(), InputError> {
             }
             Ok(())
         }
-        Command::Report { which: _, budget, out } => {
-            let budget = if budget == "full" {
-                granular::verification::thermostat::Budget::Full
+        Command::Report { which, budget, out } => {
+            use granular::verification::{rrc, thermostat};
+            let budget = if budget == "full" { thermostat::Budget::Full } else { thermostat::Budget::Quick };
+            let progress = |step: &str| eprintln!("{step}");
+            let written = if which == "rrc" {
+                rrc::write_report(budget, &out, &progress).map(|_| "rrc.md")
             } else {
-                granular::verification::thermostat::Budget::Quick
+                thermostat::write_report(budget, &out, &progress).map(|_| "thermostat.md")
             };
-            granular::verification::thermostat::write_report(budget, &out, &|step| eprintln!("{step}"))
-                .map_err(|e| InputError::new("report", "", e))?;
-            println!("wrote {}", out.join("thermostat.md").display());
+            let file = written.map_err(|e| InputError::new("report", "", e))?;
+            println!("wrote {}", out.join(file).display());
             Ok(())
         }
         Command::Converge { scene, observable, rungs, threads, json } => {

@@ -46,6 +46,9 @@ pub struct Tails {
     /// The stretched exponent is fitted where stretched_range.0 ≤ P/P(0) ≤ stretched_range.1.
     pub stretched_range: (f64, f64),
     pub stretched_bins: usize,
+    /// Largest |log10(P/P_ref)| against the normalised stretched exponential
+    /// (ν = 3/2) over the same range.
+    pub stretched_reference_distance: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub alpha_speed_joint: Option<crate::observe::tails::Joint>,
 }

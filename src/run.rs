@@ -298,6 +298,7 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
         (Vec::new(), Vec::new())
     };
     let stretched = observe::tails::stretched_exponent(&c_x, STRETCHED_RANGE.0, STRETCHED_RANGE.1);
+    let stretched_distance = observe::tails::stretched_reference_distance(&c_x, STRETCHED_RANGE.0, STRETCHED_RANGE.1);
     let mut observables = std::collections::BTreeMap::new();
     let mut missing = Vec::new();
     for name in observable_names(scene) {
@@ -385,6 +386,7 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
             alpha_hill,
             stretched_range: STRETCHED_RANGE,
             stretched_bins: stretched.map_or(0, |(_, n)| n),
+            stretched_reference_distance: stretched_distance,
             alpha_speed_joint: observe::tails::joint(&recorders),
         }),
         trajectory,

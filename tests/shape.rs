@@ -54,13 +54,7 @@ fn rescaled_statistics_do_not_depend_on_the_noise_strength() {
 
 /// Simpson average of f over [a, b].
 fn bin_average(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
-    let m = 8;
-    let h = (b - a) / m as f64;
-    let mut s = f(a) + f(b);
-    for k in 1..m {
-        s += f(a + k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
-    }
-    s * h / 3.0 / (b - a)
+    theory::simpson(f, a, b, 8) / (b - a)
 }
 
 #[test]

@@ -83,15 +83,7 @@ impl Mu {
     /// ∫ f(α) μ(α) dα: exact for discrete μ, Simpson's rule on 2000 panels per
     /// segment otherwise (for the tail-exponent balance F(s) of PHYSICS.md §6).
     pub fn expectation(&self, f: impl Fn(f64) -> f64) -> f64 {
-        let simpson = |a: f64, b: f64, g: &dyn Fn(f64) -> f64| {
-            let m = 2000;
-            let h = (b - a) / m as f64;
-            let mut s = g(a) + g(b);
-            for k in 1..m {
-                s += g(a + k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
-            }
-            s * h / 3.0
-        };
+        let simpson = |a: f64, b: f64, g: &dyn Fn(f64) -> f64| crate::theory::simpson(g, a, b, 2000);
         match self {
             Mu::Uniform { lo, hi } => simpson(*lo, *hi, &|a| f(a)) / (hi - lo),
             Mu::Discrete { values, cumulative } => {

@@ -187,6 +187,25 @@ pub fn joint(recorders: &[Recorder]) -> Option<Joint> {
     })
 }
 
+/// Largest |log10(P/P_ref)| over the bins with `lo` ≤ P/P0 ≤ `hi`, where P_ref is the
+/// normalised stretched exponential A exp(−β|c|^1.5) with ⟨c²⟩ = 1/2 (PHYSICS.md §6,
+/// the experiments' law): how many decades the histogram strays from it.
+pub fn stretched_reference_distance(h: &Histogram, lo: f64, hi: f64) -> f64 {
+    let (a, beta) = crate::theory::stretched_exponential(1.5);
+    let n = h.density.len();
+    let p0 = 0.5 * (h.density[n / 2 - 1] + h.density[n / 2]);
+    let mut worst: f64 = 0.0;
+    for k in 0..n {
+        let c = 0.5 * (h.edges[k] + h.edges[k + 1]);
+        let p = h.density[k];
+        if (lo..=hi).contains(&(p / p0)) {
+            let reference = a * libm::exp(-beta * libm::pow(c.abs(), 1.5));
+            worst = worst.max(libm::log10(p / reference).abs());
+        }
+    }
+    worst
+}
+
 /// Fit of ln(−ln(P/P0)) = ln β + ν ln|c| over the c_x histogram bins with
 /// `lo` ≤ P/P0 ≤ `hi` (both sides of c = 0 pooled by symmetry; P0 from the two
 /// central bins). Returns ν with its error, and the number of bins used.

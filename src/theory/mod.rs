@@ -107,6 +107,16 @@ pub fn stretched_exponential(nu: f64) -> (f64, f64) {
     (a, b)
 }
 
+/// ∫_a^b f by Simpson's rule on `panels` (even) panels.
+pub fn simpson(f: impl Fn(f64) -> f64, a: f64, b: f64, panels: usize) -> f64 {
+    let h = (b - a) / panels as f64;
+    let mut s = f(a) + f(b);
+    for k in 1..panels {
+        s += f(a + k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    s * h / 3.0
+}
+
 /// Roots s > 2 of F(s) = 1 for the power-law tail P(v) ~ |v|^(−s) of the 1D gas with
 /// uncorrelated random restitution (PHYSICS.md §6, derived there from the balance of
 /// fast particles): F(s) = ∫μ(α)[(|1−α|/2)^(s−2) + ((1+α)/2)^(s−2)]dα, with F(2) = 2.
@@ -192,16 +202,7 @@ mod tests {
     #[test]
     fn tail_balance_uniform_mu() {
         let (lo, hi) = (0.0f64, 1.6f64);
-        // ∫ over a uniform μ by Simpson (2000 panels).
-        let mean = |f: &dyn Fn(f64) -> f64| {
-            let m = 2000;
-            let h = (hi - lo) / m as f64;
-            let mut s = f(lo) + f(hi);
-            for k in 1..m {
-                s += f(lo + k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
-            }
-            s * h / 3.0 / (hi - lo)
-        };
+        let mean = |f: &dyn Fn(f64) -> f64| simpson(f, lo, hi, 2000) / (hi - lo);
         let f = |s: f64| mean(&|a: f64| libm::pow((1.0 - a).abs() / 2.0, s - 2.0) + libm::pow((1.0 + a) / 2.0, s - 2.0));
         let roots = tail_balance_roots(f);
         println!("roots of F(s) = 1 for μ uniform on [0, 1.6]: {roots:?}");

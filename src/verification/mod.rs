@@ -3,6 +3,7 @@
 //! report with SVG figures. The scene builders here are also what the tests use.
 
 pub mod plot;
+pub mod rrc;
 pub mod thermostat;
 
 use crate::scene::Scene;
