@@ -3,17 +3,18 @@
 
 /// The scaled complementary error function erfcx(x) = e^(x²) erfc(x), x ≥ 0, which
 /// stays finite where e^(x²) overflows and erfc(x) underflows. Below x = 26 the
-/// product of `libm::exp` and `libm::erfc` (both accurate to about an ulp while
-/// erfc(x) is a normal number); above, the asymptotic series
-/// erfcx(x) = (1/(x√π))(1 − 1/(2x²) + 3/(4x⁴) − 15/(8x⁶) + 105/(16x⁸)), whose first
-/// neglected term is below 10⁻¹⁵ there (Abramowitz & Stegun 7.1.23).
+/// product of `libm::exp` and `libm::erfc` (relative error up to ~7·10⁻¹⁴ from the
+/// rounding of x², amplified by exp); above, the asymptotic series
+/// (1/(x√π)) Σ_k (−1)^k (2k−1)!!/(2x²)^k to k = 6 (Abramowitz & Stegun 7.1.23), whose
+/// first neglected term is below 10⁻¹⁵ there.
 pub fn erfcx(x: f64) -> f64 {
     debug_assert!(x >= 0.0);
     if x < 26.0 {
         libm::exp(x * x) * libm::erfc(x)
     } else {
         let y = 1.0 / (2.0 * x * x);
-        (1.0 - y * (1.0 - 3.0 * y * (1.0 - 5.0 * y * (1.0 - 7.0 * y)))) / (x * std::f64::consts::PI.sqrt())
+        let series = 1.0 - y * (1.0 - 3.0 * y * (1.0 - 5.0 * y * (1.0 - 7.0 * y * (1.0 - 9.0 * y * (1.0 - 11.0 * y)))));
+        series / (x * std::f64::consts::PI.sqrt())
     }
 }
 

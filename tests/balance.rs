@@ -53,10 +53,12 @@ fn balance_3d() {
 /// estimate fails.
 #[test]
 fn error_bars_match_replica_scatter() {
-    let scene = thermostat(2, 0.95, 4_000, 16, 400, 14);
+    // 1000 snapshots: the run must be longer than 20 τ_int (τ_T ≈ 25) for a reliable estimate.
+    let scene = thermostat(2, 0.95, 4_000, 16, 1000, 14);
     let report = run(&scene);
     for name in ["temperature", "dissipation_rate", "a2"] {
         let e = report.observables[name];
+        assert!(e.reliable, "{name}: the error estimate is flagged unreliable (then it is clamped and the check one-sided)");
         let ratio = e.stderr_between_replicas.unwrap() / e.stderr;
         println!(
             "{name}: stderr {:.6}, replica scatter {:.6}, ratio {ratio:.3} (99 % band [0.55, 1.48]), τ_int {:.2}, window {}",

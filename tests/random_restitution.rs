@@ -32,6 +32,8 @@ fn power_law_tail_matches_the_fast_particle_balance() {
     for (k, (lo, hi)) in [(0.0, 1.6), (0.2, 1.5)].into_iter().enumerate() {
         let s = scene(&format!("rule = \"random\"\nmu = {{ family = \"uniform\", lo = {lo}, hi = {hi} }}"), 20_000, 4, 400, 40 + k as u64, &[]);
         let r = run(&s);
+        // Without forcing the majorant 2·max|v| is strict: no pair may exceed it.
+        assert_eq!(r.diagnostics.majorant_exceedances, 0);
         let root = r.theory["power_law_exponent"];
         let e = r.observables["power_law_exponent"];
         for h in &r.tails.as_ref().unwrap().velocity_hill {
@@ -54,7 +56,7 @@ fn mu_without_a_root_is_reported() {
         let hill: Vec<String> = r.tails.as_ref().unwrap().velocity_hill.iter().map(|h| format!("{}: {:.2}±{:.2}", h.threshold, h.exponent.mean, h.exponent.stderr)).collect();
         let k = r.observables["kurtosis"];
         println!(
-            "FINDING μ = U[0.2, 1.7], N = {n}: no root of F(s) = 1 above 3; Hill(|c| > t) = [{}]; kurtosis {:.3} ± {:.3}; energy drift {:+.4}/collision",
+            "FINDING μ = U[0.2, 1.7], N = {n}: no root of F(s) = 1 above 3; Hill(|c| > t) = [{}]; kurtosis {:.3} ± {:.3} (the error bar is not trustworthy: the fourth moment's variance diverges for tails this heavy); energy drift {:+.4}/collision",
             hill.join(", "),
             k.mean,
             k.stderr,
@@ -103,6 +105,9 @@ fn correlated_shape_against_r_is_reported() {
     let rep = run(&scene("rule = \"correlated\"\nalpha0 = 0.85\nR = 3.0", 4_000, 16, 200, 71, &["sampling.c_max=10"]));
     for name in ["kurtosis", "energy_drift_rate", "alpha_tail_exponent"] {
         let e = rep.observables[name];
+        // An unreliable estimate is clamped to the replica scatter: the ratio could not
+        // exceed 1, and the check would be one-sided.
+        assert!(e.reliable, "{name}: the error estimate is flagged unreliable");
         let ratio = e.stderr_between_replicas.unwrap() / e.stderr;
         println!("{name}: stderr {:.5}, replica scatter {:.5}, ratio {ratio:.2} (99 % band [0.55, 1.48])", e.stderr, e.stderr_between_replicas.unwrap());
         assert!((0.55..=1.48).contains(&ratio), "{name}: error bar does not match the scatter of replicas");

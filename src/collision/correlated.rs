@@ -138,49 +138,72 @@ mod tests {
     use crate::rng::replica_stream;
     use statrs::distribution::{ChiSquared, ContinuousCDF};
 
-    /// The exact CDF of μ(α | g̃) (without peak), for the χ² bins.
-    fn cdf(rule: &Correlated, s: f64, a: f64) -> f64 {
-        let p_tail = rule.tail_probability(s);
-        let a0 = rule.alpha0;
-        if a <= a0 {
-            (1.0 - p_tail) * a / a0
-        } else {
-            // Tail: P(α > a | tail) = erfc(a√s)/erfc(a0√s), computed as a ratio of
-            // erfcx to stay finite: e^(−s(a² − a0²)) erfcx(a√s)/erfcx(a0√s).
-            let ratio = libm::exp(-s * (a * a - a0 * a0)) * erfcx(a * s.sqrt()) / erfcx(a0 * s.sqrt());
-            (1.0 - p_tail) + p_tail * (1.0 - ratio)
+    /// χ² p-value of values u that should be uniform on (0, 1), in `bins` bins.
+    fn uniformity(us: &[f64], bins: usize) -> (f64, f64) {
+        let mut counts = vec![0u64; bins];
+        for u in us {
+            counts[((u * bins as f64) as usize).min(bins - 1)] += 1;
         }
+        let e = us.len() as f64 / bins as f64;
+        let chi2: f64 = counts.iter().map(|c| (*c as f64 - e).powi(2) / e).sum();
+        (chi2, 1.0 - ChiSquared::new((bins - 1) as f64).unwrap().cdf(chi2))
     }
 
-    /// Sampled α against the exact density at g̃ = 10⁻⁴, 0.1, 1, 10, in bins of equal
-    /// probability; χ² and p-value printed, asserted p > 10⁻³.
+    /// The tail mass ∫_{α0}^∞ f(α) dα by quadrature of the unnormalised density (with
+    /// u = α − α0, over u ≤ 40 standard deviations), independently of the erfcx and
+    /// erfc closed forms used by the sampler.
+    fn tail_mass_by_quadrature(rule: &Correlated, s: f64) -> f64 {
+        let a0 = rule.alpha0;
+        let f = |u: f64| match rule.tail {
+            Tail::Continuous => libm::exp(-(2.0 * a0 * u + u * u) * s),
+            Tail::Plain => libm::exp(-(a0 + u) * (a0 + u) * s),
+        };
+        let top = 40.0 / (2.0 * s).sqrt();
+        // Fine panels near u = 0, where the density varies on the scale 1/(2α0 s).
+        let knee = (1.0 / (2.0 * a0 * s)).min(top);
+        crate::theory::simpson(f, 0.0, knee, 20_000) + crate::theory::simpson(f, knee, top, 20_000)
+    }
+
+    /// Sampled α against μ(α | g̃) at g̃ = 10⁻⁴, 0.1, 1, 10 and 300, both tails:
+    /// 1. the fraction of tail draws (α > α0) against the tail probability from an
+    ///    independent quadrature of the density (binomial, 5σ);
+    /// 2. tail draws, conditioned on the tail, against the truncated Gaussian
+    ///    1 − erfc(α√s)/erfc(α0√s) (χ², asserted p > 10⁻³, skipped below 500 draws);
+    /// 3. flat-part draws against the uniform law on [0, α0] (χ², same rule).
     #[test]
     fn sampling_matches_the_density() {
         for tail in [Tail::Continuous, Tail::Plain] {
             let rule = Correlated { alpha0: 0.85, r: 3.0, peak: 0.0, tail, scale: VelocityScale::Thermal, v0: None };
-            for g in [1e-4, 0.1, 1.0, 10.0] {
+            for g in [1e-4, 0.1, 1.0, 10.0, 300.0] {
                 let s = g * g / rule.r;
                 let mut rng = replica_stream(31, (g * 1e4) as u64);
                 let n = 200_000;
-                let mut xs: Vec<f64> = (0..n).map(|_| rule.sample(g, &mut rng)).collect();
-                xs.sort_by(f64::total_cmp);
-                // Bin edges at the sample quantiles of a fixed grid of the exact CDF.
-                let bins = 40;
-                let mut counts = vec![0u64; bins];
-                for x in &xs {
-                    let u = cdf(&rule, s, *x);
-                    counts[((u * bins as f64) as usize).min(bins - 1)] += 1;
-                }
-                let e = n as f64 / bins as f64;
-                let chi2: f64 = counts.iter().map(|c| (*c as f64 - e).powi(2) / e).sum();
-                let p = 1.0 - ChiSquared::new((bins - 1) as f64).unwrap().cdf(chi2);
+                let xs: Vec<f64> = (0..n).map(|_| rule.sample(g, &mut rng)).collect();
+                let mass = tail_mass_by_quadrature(&rule, s);
+                let p_tail = mass / (rule.alpha0 + mass);
+                let k = xs.iter().filter(|x| **x > rule.alpha0).count() as f64;
+                let sd = (n as f64 * p_tail * (1.0 - p_tail)).sqrt().max(1.0);
                 println!(
-                    "{tail:?} g̃ = {g}: P(tail) = {:.4e}, max α = {:.3e}, χ² = {chi2:.1} for {} dof, p = {p:.3}",
+                    "{tail:?} g̃ = {g}: tail fraction {:.5e}, quadrature {p_tail:.5e} (sampler's closed form {:.5e}), {:+.1}σ",
+                    k / n as f64,
                     rule.tail_probability(s),
-                    xs[n - 1],
-                    bins - 1
+                    (k - n as f64 * p_tail) / sd
                 );
-                assert!(p > 1e-3, "{tail:?} at g̃ = {g}: samples do not follow μ(α|g̃)");
+                assert!((k - n as f64 * p_tail).abs() < 5.0 * sd + 1.0, "{tail:?} at g̃ = {g}: wrong tail fraction");
+                let root_s = s.sqrt();
+                let tail_u: Vec<f64> = xs
+                    .iter()
+                    .filter(|x| **x > rule.alpha0)
+                    .map(|x| 1.0 - libm::exp(-s * (x * x - rule.alpha0 * rule.alpha0)) * erfcx(x * root_s) / erfcx(rule.alpha0 * root_s))
+                    .collect();
+                let flat_u: Vec<f64> = xs.iter().filter(|x| **x <= rule.alpha0).map(|x| x / rule.alpha0).collect();
+                for (part, us) in [("tail", &tail_u), ("flat", &flat_u)] {
+                    if us.len() >= 500 {
+                        let (chi2, p) = uniformity(us, 20);
+                        println!("  {part}: {} draws, χ² = {chi2:.1} for 19 dof, p = {p:.3}", us.len());
+                        assert!(p > 1e-3, "{tail:?} at g̃ = {g}: {part} draws do not follow their conditional law");
+                    }
+                }
             }
         }
     }

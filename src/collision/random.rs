@@ -74,8 +74,41 @@ impl Mu {
                 let h = alpha[k + 1] - alpha[k];
                 let (f0, f1) = (density[k], density[k + 1]);
                 let target = (u - cumulative[k]).clamp(0.0, area);
-                let t = 2.0 * target / (f0 + (f0 * f0 + 2.0 * (f1 - f0) * target / h).max(0.0).sqrt());
+                let denominator = f0 + (f0 * f0 + 2.0 * (f1 - f0) * target / h).max(0.0).sqrt();
+                // target = 0 with f0 = 0 (u exactly at a zero-density node) is 0/0.
+                let t = if denominator > 0.0 { 2.0 * target / denominator } else { 0.0 };
                 alpha[k] + t.clamp(0.0, h)
+            }
+        }
+    }
+
+    /// The exact cumulative distribution P(α ≤ x).
+    pub fn cdf(&self, x: f64) -> f64 {
+        match self {
+            Mu::Uniform { lo, hi } => ((x - lo) / (hi - lo)).clamp(0.0, 1.0),
+            Mu::Discrete { values, cumulative } => {
+                let mut p = 0.0;
+                let mut prev = 0.0;
+                for (v, c) in values.iter().zip(cumulative) {
+                    if *v <= x {
+                        p += c - prev;
+                    }
+                    prev = *c;
+                }
+                p
+            }
+            Mu::Table { alpha, density, cumulative } => {
+                if x <= alpha[0] {
+                    return 0.0;
+                }
+                let k = alpha.partition_point(|a| *a <= x);
+                if k >= alpha.len() {
+                    return 1.0;
+                }
+                let (a, h) = (alpha[k - 1], alpha[k] - alpha[k - 1]);
+                let (f0, f1) = (density[k - 1], density[k]);
+                let t = x - a;
+                cumulative[k - 1] + f0 * t + 0.5 * (f1 - f0) * t * t / h
             }
         }
     }
@@ -144,8 +177,7 @@ mod tests {
     use crate::rng::replica_stream;
     use statrs::distribution::{ChiSquared, ContinuousCDF};
 
-    /// χ² of n samples of μ in equal-probability bins of its exact CDF (computed by
-    /// the same Simpson rule as `expectation`, on indicator functions).
+    /// χ² of n samples of μ in equal-width bins, against the exact CDF.
     fn chi2_against_cdf(mu: &Mu, lo: f64, hi: f64, bins: usize) -> (f64, f64) {
         let n = 400_000;
         let mut rng = replica_stream(77, 0);
@@ -159,7 +191,7 @@ mod tests {
         let mut chi2 = 0.0;
         for (k, c) in counts.iter().enumerate() {
             let (a, b) = (lo + k as f64 * w, lo + (k + 1) as f64 * w);
-            let p = mu.expectation(|x| if x >= a && x < b { 1.0 } else { 0.0 });
+            let p = mu.cdf(b) - mu.cdf(a);
             let e = p * n as f64;
             chi2 += (*c as f64 - e).powi(2) / e;
         }
@@ -177,8 +209,11 @@ mod tests {
             println!("{name}: χ² = {chi2:.1} for 31 dof, p = {p:.3}");
             assert!(p > 1e-3);
         }
-        // Normalisation and mean of the table: ∫μ = 1.
+        // `expectation` on smooth functions: ∫μ = 1 and the mean of the table,
+        // (0.2·0 + ...) computed exactly from its two linear pieces.
         assert!((table.expectation(|_| 1.0) - 1.0).abs() < 1e-9);
+        assert!((table.cdf(1.8) - 1.0).abs() < 1e-12 && table.cdf(0.2) == 0.0);
+        assert!((uniform.expectation(|a| a * a) - 1.6 * 1.6 / 3.0).abs() < 1e-12);
     }
 
     #[test]

@@ -111,6 +111,33 @@ pub fn deepest(h: &[Hill]) -> Option<Estimate> {
     h.iter().rev().find(|x| x.count >= MIN_TAIL_COUNT).map(|x| x.exponent)
 }
 
+/// The power-law exponent of P(c_x): Hill estimates extrapolated linearly in 1/t
+/// (`extrapolate`). The estimates at different thresholds share data, so the fit's
+/// error is not trusted alone: with two or more replicas the error is the larger of
+/// it and the jackknife error over replicas (leave one out), which sees the
+/// correlations; with one replica it is flagged unreliable.
+pub fn power_law_exponent(recorders: &[Recorder], window: usize) -> Option<Estimate> {
+    let mut e = extrapolate(&velocity_hill(recorders, window))?;
+    let r = recorders.len();
+    if r >= 2 {
+        let leave_one_out: Vec<f64> = (0..r)
+            .filter_map(|k| {
+                let rest: Vec<Recorder> = recorders.iter().enumerate().filter(|(j, _)| *j != k).map(|(_, x)| x.clone()).collect();
+                extrapolate(&velocity_hill(&rest, window)).map(|x| x.mean)
+            })
+            .collect();
+        if leave_one_out.len() == r {
+            let m = leave_one_out.iter().sum::<f64>() / r as f64;
+            let jackknife = ((r as f64 - 1.0) / r as f64 * leave_one_out.iter().map(|x| (x - m) * (x - m)).sum::<f64>()).sqrt();
+            e.stderr_between_replicas = Some(jackknife);
+            e.stderr = e.stderr.max(jackknife);
+        }
+    } else {
+        e.reliable = false;
+    }
+    Some(e)
+}
+
 /// Linear extrapolation of Hill estimates in 1/threshold to 1/t → 0, over the
 /// thresholds with at least `MIN_TAIL_COUNT` values (at least three).
 pub fn extrapolate(h: &[Hill]) -> Option<Estimate> {
@@ -187,18 +214,42 @@ pub fn joint(recorders: &[Recorder]) -> Option<Joint> {
     })
 }
 
-/// Largest |log10(P/P_ref)| over the bins with `lo` ≤ P/P0 ≤ `hi`, where P_ref is the
+/// Bins precise enough for the tail fits: relative error below 10 % (about 100
+/// effective counts), so that the selection by value does not pick up noise.
+fn precise(h: &Histogram, k: usize) -> bool {
+    h.density[k] > 0.0 && h.stderr[k] > 0.0 && h.stderr[k] < 0.1 * h.density[k]
+}
+
+/// P(0) from a weighted straight line of ln P against c² through the bins with
+/// |c| < 0.5 (the two central bins alone are low by a relative w²/4).
+pub fn central_density(h: &Histogram) -> f64 {
+    let (mut x, mut y, mut s) = (Vec::new(), Vec::new(), Vec::new());
+    for k in 0..h.density.len() {
+        let c = 0.5 * (h.edges[k] + h.edges[k + 1]);
+        if c.abs() < 0.5 && precise(h, k) {
+            x.push(c * c);
+            y.push(libm::log(h.density[k]));
+            s.push(h.stderr[k] / h.density[k]);
+        }
+    }
+    let n = h.density.len();
+    if x.len() < 3 {
+        return 0.5 * (h.density[n / 2 - 1] + h.density[n / 2]);
+    }
+    libm::exp(linear_fit(&x, &y, &s, 0.0).c0)
+}
+
+/// Largest |log10(P/P_ref)| over the precise bins with `lo` ≤ P/P0 ≤ `hi`, where P_ref is the
 /// normalised stretched exponential A exp(−β|c|^1.5) with ⟨c²⟩ = 1/2 (PHYSICS.md §6,
 /// the experiments' law): how many decades the histogram strays from it.
 pub fn stretched_reference_distance(h: &Histogram, lo: f64, hi: f64) -> f64 {
     let (a, beta) = crate::theory::stretched_exponential(1.5);
-    let n = h.density.len();
-    let p0 = 0.5 * (h.density[n / 2 - 1] + h.density[n / 2]);
+    let p0 = central_density(h);
     let mut worst: f64 = 0.0;
-    for k in 0..n {
+    for k in 0..h.density.len() {
         let c = 0.5 * (h.edges[k] + h.edges[k + 1]);
         let p = h.density[k];
-        if (lo..=hi).contains(&(p / p0)) {
+        if precise(h, k) && (lo..=hi).contains(&(p / p0)) {
             let reference = a * libm::exp(-beta * libm::pow(c.abs(), 1.5));
             worst = worst.max(libm::log10(p / reference).abs());
         }
@@ -206,18 +257,18 @@ pub fn stretched_reference_distance(h: &Histogram, lo: f64, hi: f64) -> f64 {
     worst
 }
 
-/// Fit of ln(−ln(P/P0)) = ln β + ν ln|c| over the c_x histogram bins with
-/// `lo` ≤ P/P0 ≤ `hi` (both sides of c = 0 pooled by symmetry; P0 from the two
-/// central bins). Returns ν with its error, and the number of bins used.
+/// Fit of ln(−ln(P/P0)) = ln β + ν ln|c| over the precise c_x histogram bins with
+/// `lo` ≤ P/P0 ≤ `hi` (both sides of c = 0 pooled by symmetry; P0 from
+/// `central_density`). Returns ν with its error, and the number of bins used. The
+/// error of P0, common to all points, is not propagated.
 pub fn stretched_exponent(h: &Histogram, lo: f64, hi: f64) -> Option<(Estimate, usize)> {
-    let n = h.density.len();
-    let p0 = 0.5 * (h.density[n / 2 - 1] + h.density[n / 2]);
+    let p0 = central_density(h);
     let (mut x, mut y, mut s) = (Vec::new(), Vec::new(), Vec::new());
-    for k in 0..n {
+    for k in 0..h.density.len() {
         let c = 0.5 * (h.edges[k] + h.edges[k + 1]);
         let p = h.density[k];
         let r = p / p0;
-        if c.abs() < 0.25 || !(lo..=hi).contains(&r) || h.stderr[k] <= 0.0 {
+        if c.abs() < 0.25 || !(lo..=hi).contains(&r) || !precise(h, k) {
             continue;
         }
         let l = -libm::log(r);

@@ -169,7 +169,7 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
         ],
     )?;
     let h = &rep.histograms["c_x"];
-    let p0 = 0.5 * (h.density[h.density.len() / 2 - 1] + h.density[h.density.len() / 2]);
+    let p0 = crate::observe::tails::central_density(h);
     let measured: Vec<(f64, f64)> = (0..h.density.len())
         .filter(|k| h.density[*k] > 0.0)
         .map(|k| (0.5 * (h.edges[k] + h.edges[k + 1]), (h.density[k] / p0).log10()))
