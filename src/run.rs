@@ -243,16 +243,11 @@ pub fn predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> {
                 ));
             }
         }
-        (CollisionSpec::Random { mu }, forcing) => {
+        // Only results expected to hold are predictions: the Maxwellian estimate of the
+        // drift, −(1 − ⟨α²⟩)/d, is off by tens of σ for these non-Gaussian laws, and the
+        // experiments' ν = 1.5 is a claim to audit, not a theory.
+        (CollisionSpec::Random { mu }, _) => {
             if let Ok(mu) = mu.build("scene", &scene.base_dir) {
-                let mean_square = mu.expectation(|a| a * a);
-                if matches!(forcing, ForcingSpec::None {}) {
-                    out.push((
-                        "energy_drift_rate",
-                        -(1.0 - mean_square) / d as f64,
-                        "−(1 − ⟨α²⟩)/d: Maxwellian estimate only (the law is far from Maxwellian)",
-                    ));
-                }
                 if d == 1 {
                     let f = |s: f64| mu.expectation(|a| libm::pow((1.0 - a).abs() / 2.0, s - 2.0) + libm::pow((1.0 + a) / 2.0, s - 2.0));
                     if let Some(root) = theory::tail_balance_roots(f).into_iter().filter(|r| *r > 3.0 + 1e-6).last() {
@@ -275,9 +270,6 @@ pub fn predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> {
             d as f64 * strength * (1.0 - 1.0 / scene.particles as f64),
             "= injection d·D(1 − 1/N) in the centre-of-mass frame (exact)",
         ));
-    }
-    if random_rule(scene) {
-        out.push(("stretched_exponent", 1.5, "ν of the experimental stretched exponential (Rouyer & Menon 2000)"));
     }
     out
 }
