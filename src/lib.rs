@@ -28,6 +28,7 @@ pub mod engine;
 pub mod error;
 pub mod forcing;
 pub mod geometry;
+pub mod golden;
 pub mod observe;
 pub mod output;
 pub mod report;

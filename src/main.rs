@@ -62,6 +62,18 @@ enum Command {
         #[arg(long, default_value = "verification/reports")]
         out: PathBuf,
     },
+    /// Run a scene at the golden budget and compare it with its golden file: exact
+    /// (same bits) and the χ² p-value of counts and scalars (same physics).
+    Golden {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Directory of the golden files (golden/<scene stem>.snap).
+        #[arg(long, default_value = "golden")]
+        golden: PathBuf,
+        /// Print {"exact", "p_value", "chi2", "dof", "worst"} as JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Validate a scene without running it.
     Check {
         #[command(flatten)]
@@ -160,6 +172,24 @@ fn execute(command: Command) -> Result<(), InputError> {
             };
             let file = written.map_err(|e| InputError::new("report", "", e))?;
             println!("wrote {}", out.join(file).display());
+            Ok(())
+        }
+        Command::Golden { scene, golden, json } => {
+            let s = scene.load()?;
+            let stem = scene.scene.file_stem().map(|x| x.to_string_lossy().into_owned()).unwrap_or_default();
+            let file = golden.join(format!("{stem}.snap"));
+            let text = std::fs::read_to_string(&file).map_err(|e| {
+                InputError::new(file.display().to_string(), "", format!("cannot read the golden file ({e}); create it with INSTA_UPDATE=always cargo test --release --test golden"))
+            })?;
+            let stored = granular::golden::Golden::from_snapshot(&text)
+                .ok_or_else(|| InputError::new(file.display().to_string(), "", "not a golden snapshot"))?;
+            let report = run::try_run(&granular::golden::golden_scene(&s), &|_| {})?;
+            let c = granular::golden::compare(&report, &stored);
+            if json {
+                println!("{}", serde_json::to_string_pretty(&c).expect("serialises"));
+            } else {
+                println!("exact: {}; χ² = {:.2} for {} terms, p = {:.4}; largest term: {}", c.exact, c.chi2, c.dof, c.p_value, c.worst);
+            }
             Ok(())
         }
         Command::Converge { scene, observable, rungs, threads, json } => {

@@ -201,6 +201,10 @@ pub struct Histogram {
     pub stderr: Vec<f64>,
     /// Fraction of components outside the edges.
     pub outside: f64,
+    /// The integer counts behind `density`, all averaged snapshots and replicas, and
+    /// the standard error of each total (autocorrelation-corrected, as `stderr`).
+    pub counts: Vec<u64>,
+    pub count_stderr: Vec<f64>,
 }
 
 pub fn c_x_histogram(recorders: &[Recorder], window: usize) -> Histogram {
@@ -208,11 +212,20 @@ pub fn c_x_histogram(recorders: &[Recorder], window: usize) -> Histogram {
     let per_bin: Vec<Estimate> = (0..spec.bins)
         .map(|b| estimate_with_window(&recorders.iter().map(|r| r.density[b][1..].to_vec()).collect::<Vec<_>>(), window))
         .collect();
+    // density = count × bins/(2 c_max N d) per snapshot: back to integer totals.
+    let r0 = &recorders[0];
+    let to_count = 2.0 * spec.c_max * (r0.particles * r0.dimension) as f64 / spec.bins as f64;
+    let snapshots = recorders.iter().map(|r| r.samples()).sum::<usize>() as f64;
+    let counts = (0..spec.bins)
+        .map(|b| recorders.iter().map(|r| r.density[b][1..].iter().map(|x| (x * to_count).round() as u64).sum::<u64>()).sum())
+        .collect();
     Histogram {
         edges: spec.edges(),
         density: per_bin.iter().map(|e| e.mean).collect(),
         stderr: per_bin.iter().map(|e| e.stderr).collect(),
         outside: estimate(&sampled(recorders, |r| &r.outside)).mean,
+        counts,
+        count_stderr: per_bin.iter().map(|e| e.stderr * to_count * snapshots).collect(),
     }
 }
 

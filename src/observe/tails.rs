@@ -169,6 +169,9 @@ pub fn alpha_histogram(recorders: &[Recorder], window: usize) -> Histogram {
     let edges: Vec<f64> = (1..=bins + 1).map(rl::RestitutionLog::alpha_edge).collect();
     let mut density = Vec::new();
     let mut stderr = Vec::new();
+    let mut total_counts = Vec::new();
+    let mut count_stderr = Vec::new();
+    let collisions: f64 = counts.iter().flatten().map(|c| c.iter().sum::<f64>()).sum();
     for k in 1..=bins {
         let width = edges[k] - edges[k - 1];
         // Fraction of each interval's collisions in bin k, per unit α.
@@ -179,13 +182,16 @@ pub fn alpha_histogram(recorders: &[Recorder], window: usize) -> Histogram {
         let e = estimate_with_window(&series, window);
         density.push(e.mean);
         stderr.push(e.stderr);
+        total_counts.push(counts.iter().flatten().map(|c| c[k]).sum::<f64>() as u64);
+        // Total = Σ fraction × collisions per interval ≈ mean fraction × all collisions.
+        count_stderr.push(e.stderr * width * collisions);
     }
     let outside = {
         let all: f64 = counts.iter().flatten().map(|c| c.iter().sum::<f64>()).sum();
         let out: f64 = counts.iter().flatten().map(|c| c[0] + c[bins + 1]).sum();
         out / all.max(1.0)
     };
-    Histogram { edges, density, stderr, outside }
+    Histogram { edges, density, stderr, outside, counts: total_counts, count_stderr }
 }
 
 /// Collision counts per (α, g̃) bin, all replicas, at the end of the run (the inset of
