@@ -260,11 +260,7 @@ pub fn predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> {
             out.push(("alpha_tail_exponent", 3.0, "μ(α) ~ α^(−3): collision-weighted g̃ density ∝ g̃ near 0 (PHYSICS.md §6)"));
         }
     }
-    if matches!(scene.forcing, ForcingSpec::WhiteNoise { .. }) {
-        let strength = match scene.forcing {
-            ForcingSpec::WhiteNoise { strength } => strength,
-            _ => 0.0,
-        };
+    if let ForcingSpec::WhiteNoise { strength } = scene.forcing {
         out.push((
             "dissipation_rate",
             d as f64 * strength * (1.0 - 1.0 / scene.particles as f64),

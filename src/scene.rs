@@ -257,9 +257,7 @@ impl Scene {
         let source = path.display().to_string();
         let text = std::fs::read_to_string(path)
             .map_err(|e| InputError::new(&source, "", format!("cannot read the scene file: {e}")))?;
-        let mut scene = Scene::parse_in(&text, &source, overrides, path.parent().unwrap_or(Path::new(".")))?;
-        scene.base_dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
-        Ok(scene)
+        Scene::parse_in(&text, &source, overrides, path.parent().unwrap_or(Path::new(".")))
     }
 
     /// Parses scene text; `source` names it in errors; tables are read relative to

@@ -11,16 +11,8 @@
 
 mod common;
 use common::{check, run};
-use granular::Scene;
 
-fn scene(collision: &str, particles: usize, replicas: usize, samples: usize, seed: u64, extra: &[&str]) -> Scene {
-    let text = format!(
-        "dimension = 1\nparticles = {particles}\nreplicas = {replicas}\nseed = {seed}\n[collision]\n{collision}\n\
-         [forcing]\nkind = \"none\"\n[sampling]\nwarmup = 50.0\nsamples = {samples}\ninterval = 0.5\nbins = 200\nc_max = 20.0\n"
-    );
-    let o: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
-    Scene::parse(&text, "test scene", &o).expect("valid test scene")
-}
+use granular::verification::rrc::{balancing_r, rrc_scene as scene};
 
 /// (a) Uncorrelated μ: the Hill estimates of P(v) extrapolated linearly in 1/t (from
 /// the thresholds with ≥ 1000 values) against the larger root of F(s) = 1.
@@ -140,19 +132,9 @@ fn rescaling_band_changes_nothing() {
 /// the kurtosis of the instantaneous model at R*.
 #[test]
 fn balancing_r_star() {
-    use granular::observe::fit::linear_fit;
     let r_star = |alpha0: f64, scale: &str, grid: [f64; 4], seed: u64| -> (f64, f64) {
-        let (mut x, mut y, mut s) = (Vec::new(), Vec::new(), Vec::new());
-        for (k, r) in grid.iter().enumerate() {
-            let rep = run(&scene(&format!("rule = \"correlated\"\nalpha0 = {alpha0}\nR = {r}\nscale = \"{scale}\""), 10_000, 4, 200, seed + k as u64, &["sampling.c_max=10"]));
-            let e = rep.observables["energy_drift_rate"];
-            x.push(*r);
-            y.push(e.mean);
-            s.push(e.stderr);
-        }
-        let f = linear_fit(&x, &y, &s, grid[1]);
-        let (root, se) = f.root();
-        println!("  α0 = {alpha0}, {scale}: drift at R = {grid:?}: {:?}; χ² = {:.2}/{}", y.iter().map(|v| format!("{v:+.4}")).collect::<Vec<_>>(), f.chi2, f.dof);
+        let (root, se, points) = balancing_r(alpha0, scale, &grid, (10_000, 4, 200), seed);
+        println!("  α0 = {alpha0}, {scale}: (R, drift ± error) = {:?}", points.iter().map(|p| format!("{}: {:+.4} ± {:.4}", p.0, p.1, p.2)).collect::<Vec<_>>());
         (root, se)
     };
     for (k, alpha0) in [0.85, 0.9].into_iter().enumerate() {

@@ -13,13 +13,16 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
-/// A 1D scale-free random-restitution scene; `collision` is the body of [collision].
-pub fn rrc_scene(collision: &str, particles: usize, replicas: usize, samples: usize, seed: u64, c_max: f64) -> Scene {
+/// A 1D scale-free random-restitution scene (50 collisions per particle of warm-up,
+/// 200 bins over |c_x| ≤ 20); `collision` is the body of [collision], `overrides` are
+/// `--set` assignments.
+pub fn rrc_scene(collision: &str, particles: usize, replicas: usize, samples: usize, seed: u64, overrides: &[&str]) -> Scene {
     let text = format!(
         "dimension = 1\nparticles = {particles}\nreplicas = {replicas}\nseed = {seed}\n[collision]\n{collision}\n\
-         [forcing]\nkind = \"none\"\n[sampling]\nwarmup = 50.0\nsamples = {samples}\ninterval = 0.5\nbins = 200\nc_max = {c_max}\n"
+         [forcing]\nkind = \"none\"\n[sampling]\nwarmup = 50.0\nsamples = {samples}\ninterval = 0.5\nbins = 200\nc_max = 20.0\n"
     );
-    Scene::parse(&text, "built-in scene", &[]).expect("built-in scenes are valid")
+    let o: Vec<String> = overrides.iter().map(|x| x.to_string()).collect();
+    Scene::parse(&text, "built-in scene", &o).expect("built-in scenes are valid")
 }
 
 /// The R at which the correlated model's energy drift vanishes: runs at each R of
@@ -31,7 +34,7 @@ pub fn balancing_r(alpha0: f64, scale: &str, grid: &[f64], size: (usize, usize, 
         .iter()
         .enumerate()
         .map(|(k, big_r)| {
-            let s = rrc_scene(&format!("rule = \"correlated\"\nalpha0 = {alpha0}\nR = {big_r}\nscale = \"{scale}\""), n, r, samples, seed + k as u64, 10.0);
+            let s = rrc_scene(&format!("rule = \"correlated\"\nalpha0 = {alpha0}\nR = {big_r}\nscale = \"{scale}\""), n, r, samples, seed + k as u64, &["sampling.c_max=10"]);
             let e = run::run(&s, &|_| {}).observables["energy_drift_rate"];
             (*big_r, e.mean, e.stderr)
         })
@@ -71,7 +74,7 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
     let _ = writeln!(md, "## Uncorrelated μ(α): power-law tail of P(v)\n");
     for (k, (lo, hi)) in [(0.0, 1.6), (0.2, 1.5)].into_iter().enumerate() {
         progress(&format!("uncorrelated μ = U[{lo}, {hi}]"));
-        let s = rrc_scene(&format!("rule = \"random\"\nmu = {{ family = \"uniform\", lo = {lo}, hi = {hi} }}"), n, r, samples, 2000 + k as u64, 20.0);
+        let s = rrc_scene(&format!("rule = \"random\"\nmu = {{ family = \"uniform\", lo = {lo}, hi = {hi} }}"), n, r, samples, 2000 + k as u64, &[]);
         let rep = run::run(&s, &|_| {});
         let e = rep.observables["power_law_exponent"];
         let root = rep.theory.get("power_law_exponent").copied().unwrap_or(f64::NAN);
@@ -82,7 +85,7 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
     let _ = writeln!(md, "### μ uniform on [0.2, 1.7]: no root of F(s) = 1 above 3\n\nThe paper's footnote says a power law appears for any μ. Here F(s) > 1 for all s > 3:\n\n| N | kurtosis | energy drift per collision | Hill at t = 2, 4, 8 |\n|---|---|---|---|");
     for (k, particles) in [n / 10, n].into_iter().enumerate() {
         progress(&format!("μ = U[0.2, 1.7], N = {particles}"));
-        let s = rrc_scene("rule = \"random\"\nmu = { family = \"uniform\", lo = 0.2, hi = 1.7 }", particles, r, samples, 2100 + k as u64, 20.0);
+        let s = rrc_scene("rule = \"random\"\nmu = { family = \"uniform\", lo = 0.2, hi = 1.7 }", particles, r, samples, 2100 + k as u64, &[]);
         let rep = run::run(&s, &|_| {});
         let h = &rep.tails.as_ref().unwrap().velocity_hill;
         let at = |t: f64| h.iter().find(|x| x.threshold == t).map(|x| format!("{:.2} ± {:.2}", x.exponent.mean, x.exponent.stderr)).unwrap_or("-".into());
@@ -98,7 +101,7 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
     for alpha0 in [0.85, 0.9] {
         for big_r in [2.0, 3.0, 4.0] {
             progress(&format!("correlated α0 = {alpha0}, R = {big_r}"));
-            let s = rrc_scene(&format!("rule = \"correlated\"\nalpha0 = {alpha0}\nR = {big_r}"), n, r, samples, 2200, 10.0);
+            let s = rrc_scene(&format!("rule = \"correlated\"\nalpha0 = {alpha0}\nR = {big_r}"), n, r, samples, 2200, &["sampling.c_max=10"]);
             let rep = run::run(&s, &|_| {});
             let h = &rep.histograms["c_x"];
             let nu = |lo, hi| crate::observe::tails::stretched_exponent(h, lo, hi).map(|(e, _)| format!("{:.3} ± {:.3}", e.mean, e.stderr)).unwrap_or("-".into());
@@ -124,7 +127,7 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
         progress(&format!("R* for α0 = {alpha0}"));
         let (thermal, thermal_se, _) = balancing_r(alpha0, "thermal", &[3.2, 3.4, 3.6, 3.8], size, 2300 + 10 * k as u64);
         let (rms, rms_se, _) = balancing_r(alpha0, "rms", &[6.4, 6.8, 7.2, 7.6], size, 2400 + 10 * k as u64);
-        let s = rrc_scene(&format!("rule = \"correlated\"\nalpha0 = {alpha0}\nR = {thermal}"), n, r, samples, 2500 + k as u64, 10.0);
+        let s = rrc_scene(&format!("rule = \"correlated\"\nalpha0 = {alpha0}\nR = {thermal}"), n, r, samples, 2500 + k as u64, &["sampling.c_max=10"]);
         let rep = run::run(&s, &|_| {});
         let o = &rep.observables;
         let _ = writeln!(
@@ -149,7 +152,7 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
         Budget::Quick => (20_000, 4, 400),
         Budget::Full => (100_000, 8, 1000),
     };
-    let s = rrc_scene(&format!("rule = \"correlated\"\nalpha0 = {alpha0}\nR = {r_star}"), long.0, long.1, long.2, 2600, 8.0);
+    let s = rrc_scene(&format!("rule = \"correlated\"\nalpha0 = {alpha0}\nR = {r_star}"), long.0, long.1, long.2, 2600, &["sampling.c_max=8"]);
     let rep = run::run(&s, &|_| {});
     let mu = &rep.histograms["alpha"];
     let mu_points: Vec<(f64, f64)> = (0..mu.density.len())
