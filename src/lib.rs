@@ -11,6 +11,8 @@
 //!                                        one per replica, its own ChaCha8 stream
 //!            Engine::snapshot ──▶ observe::Recorder ──▶ Estimate (mean ± stderr) ──▶ Report (text / JSON)
 //!                                                   theory (analytic) ──┘
+//! verification/claims/*.toml ──audit::claim──▶ scenes ──run::try_run──▶ Reports ──audit::measure──▶ verdicts
+//!                                                        audit::document ──▶ audit.md, audit.json, figures
 //! ```
 //!
 //! Walls: [`theory`] depends only on maths; [`engine`], [`collision`] and
@@ -22,6 +24,7 @@
 //! from [`rng`], transcendental functions from `libm`, and replicas are merged in
 //! replica order.
 
+pub mod audit;
 pub mod collision;
 pub mod converge;
 pub mod engine;

@@ -1,7 +1,8 @@
 //! The `granular` command line: parses arguments, calls the library, prints.
 
 use clap::{Args, Parser, Subcommand};
-use granular::{run, InputError, Scene};
+use granular::verification::Budget;
+use granular::{audit, run, InputError, Scene};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -73,6 +74,58 @@ enum Command {
         /// Print {"exact", "p_value", "chi2", "dof", "worst"} as JSON.
         #[arg(long)]
         json: bool,
+    },
+    /// The claims audit: run every published claim of verification/claims/ and say,
+    /// with measured values, errors and run times, whether each holds.
+    Audit {
+        /// quick (a few minutes on 2 cores) or full (the committed report).
+        #[arg(long, default_value = "quick", value_parser = ["quick", "full"])]
+        budget: String,
+        /// Print {"claims": [{"id", "verdict", "measured", "stderr", "criterion", "wall_seconds", ...}]} on stdout.
+        #[arg(long)]
+        json: bool,
+        /// Directory of the claim files.
+        #[arg(long, default_value = "verification/claims")]
+        claims: PathBuf,
+        /// Only this claim, by id or number (repeatable).
+        #[arg(long, value_name = "ID")]
+        only: Vec<String>,
+        /// Where audit.md, audit.json and figures/ go [default: verification/reports
+        /// for the full budget, verification/reports/quick for the quick one].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Worker threads (default: all cores). Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Write the paper's figures for a scene (P(c_x) log-linear and linear with the
+    /// Gaussian and ν = 3/2 references; μ(α) log-log with α⁻³ for random rules) or
+    /// for a claim of the audit.
+    Plot {
+        /// The scene file (TOML); or use --claim.
+        #[arg(required_unless_present = "claim", conflicts_with = "claim")]
+        scene: Option<PathBuf>,
+        /// Plot the runs of this claim (id or number) instead.
+        #[arg(long, value_name = "ID")]
+        claim: Option<String>,
+        /// Override a scene key (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// One curve per value: KEY=V1,V2,... (point k runs with seed + k).
+        #[arg(long, value_name = "KEY=V1,V2,...")]
+        sweep: Option<String>,
+        /// Budget of the claim's runs.
+        #[arg(long, default_value = "quick", value_parser = ["quick", "full"])]
+        budget: String,
+        /// Directory of the claim files.
+        #[arg(long, default_value = "verification/claims")]
+        claims: PathBuf,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
     },
     /// Validate a scene without running it.
     Check {
@@ -163,7 +216,7 @@ fn execute(command: Command) -> Result<(), InputError> {
         }
         Command::Report { which, budget, out } => {
             use granular::verification::{rrc, thermostat};
-            let budget = if budget == "full" { thermostat::Budget::Full } else { thermostat::Budget::Quick };
+            let budget = budget_of(&budget);
             let progress = |step: &str| eprintln!("{step}");
             let written = if which == "rrc" {
                 rrc::write_report(budget, &out, &progress).map(|_| "rrc.md")
@@ -189,6 +242,95 @@ fn execute(command: Command) -> Result<(), InputError> {
                 println!("{}", serde_json::to_string_pretty(&c).expect("serialises"));
             } else {
                 println!("exact: {}; χ² = {:.2} for {} terms, p = {:.4}; largest term: {}", c.exact, c.chi2, c.dof, c.p_value, c.worst);
+            }
+            Ok(())
+        }
+        Command::Audit { budget, json, claims, only, out, threads } => {
+            let budget = budget_of(&budget);
+            let out = out.unwrap_or_else(|| {
+                PathBuf::from(if budget == Budget::Full { "verification/reports" } else { "verification/reports/quick" })
+            });
+            let selected = select_claims(&claims, budget, &only)?;
+            let pool = thread_pool(threads)?;
+            std::fs::create_dir_all(&out)
+                .map_err(|e| InputError::new(out.display().to_string(), "", format!("cannot create the output directory: {e}")))?;
+            let bar = LateBar::new(audit::work(&selected));
+            let (mut result, runs) = pool.install(|| audit::run(&selected, budget, &claims.display().to_string(), &|cpp| bar.advance(cpp)));
+            bar.finish();
+            let io = |e: String| InputError::new(out.display().to_string(), "", e);
+            audit::document::write_figures(&out, &mut result, &selected, &runs).map_err(io)?;
+            let text = serde_json::to_string_pretty(&result).expect("the audit serialises");
+            granular::output::write_all_atomic(&[
+                (out.join("audit.md"), audit::document::markdown(&result).into_bytes()),
+                (out.join("audit.json"), text.clone().into_bytes()),
+            ])
+            .map_err(|e| io(format!("cannot write: {e}")))?;
+            if json {
+                println!("{text}");
+            } else {
+                print!("{}", audit::document::table(&result));
+                println!("wrote {} and audit.json", out.join("audit.md").display());
+            }
+            Ok(())
+        }
+        Command::Plot { scene, claim, set, sweep, budget, claims, out, threads } => {
+            let pool = thread_pool(threads)?;
+            std::fs::create_dir_all(&out)
+                .map_err(|e| InputError::new(out.display().to_string(), "", format!("cannot create the output directory: {e}")))?;
+            let io = |e: String| InputError::new(out.display().to_string(), "", e);
+            if let Some(id) = claim {
+                let selected = select_claims(&claims, budget_of(&budget), &[id])?;
+                let bar = LateBar::new(audit::work(&selected));
+                let (mut result, runs) = pool.install(|| audit::run(&selected, budget_of(&budget), &claims.display().to_string(), &|cpp| bar.advance(cpp)));
+                bar.finish();
+                audit::document::write_figures(&out, &mut result, &selected, &runs).map_err(io)?;
+                for f in &result.claims[0].figures {
+                    println!("wrote {}", out.join(f).display());
+                }
+                return Ok(());
+            }
+            let path = scene.expect("clap requires a scene without --claim");
+            let points: Vec<(String, Vec<String>)> = match &sweep {
+                None => vec![(String::new(), set.clone())],
+                Some(spec) => {
+                    let (key, values) = spec.split_once('=').ok_or_else(|| InputError::new("--sweep", spec.as_str(), "expected KEY=V1,V2,..."))?;
+                    values
+                        .split(',')
+                        .map(|v| (format!("{key} = {}", v.trim()), set.iter().cloned().chain([format!("{key}={}", v.trim())]).collect()))
+                        .collect()
+                }
+            };
+            let mut scenes = Vec::new();
+            for (k, (label, overrides)) in points.iter().enumerate() {
+                let mut s = Scene::load(&path, overrides)?;
+                s.seed = s.seed.wrapping_add(k as u64);
+                let label = if label.is_empty() { s.name.clone() } else { label.clone() };
+                scenes.push((label, s));
+            }
+            let total: f64 = scenes.iter().map(|(_, s)| s.replicas as f64 * (s.sampling.warmup + s.sampling.samples as f64 * s.sampling.interval)).sum();
+            let bar = LateBar::new(total);
+            let reports = pool.install(|| {
+                use rayon::prelude::*;
+                scenes.par_iter().map(|(_, s)| run::try_run(s, &|cpp| bar.advance(cpp))).collect::<Vec<_>>()
+            });
+            bar.finish();
+            let mut labelled = Vec::new();
+            for ((label, _), r) in scenes.iter().zip(reports) {
+                labelled.push((label.clone(), r?));
+            }
+            let title = scenes[0].1.name.clone();
+            let hist = |name: &str| -> Vec<(String, &granular::observe::Histogram)> {
+                labelled.iter().filter_map(|(l, r)| r.histograms.get(name).map(|h| (l.clone(), h))).collect()
+            };
+            let mut written = vec![out.join("pcx-log.svg"), out.join("pcx-linear.svg")];
+            granular::verification::figures::pcx_log(&written[0], &format!("{title}: P(c_x)"), &hist("c_x")).map_err(io)?;
+            granular::verification::figures::pcx_linear(&written[1], &format!("{title}: P(c_x)"), &hist("c_x")).map_err(io)?;
+            if !hist("alpha").is_empty() {
+                written.push(out.join("mu.svg"));
+                granular::verification::figures::mu_loglog(&written[2], &format!("{title}: μ(α)"), &hist("alpha")).map_err(io)?;
+            }
+            for w in written {
+                println!("wrote {}", w.display());
             }
             Ok(())
         }
@@ -232,6 +374,29 @@ fn execute(command: Command) -> Result<(), InputError> {
             Ok(())
         }
     }
+}
+
+fn budget_of(name: &str) -> Budget {
+    if name == "full" {
+        Budget::Full
+    } else {
+        Budget::Quick
+    }
+}
+
+/// The claims of `dir`, all validated, then those named by `only` (ids or numbers).
+fn select_claims(dir: &std::path::Path, budget: Budget, only: &[String]) -> Result<Vec<audit::claim::Claim>, InputError> {
+    let all = audit::claim::load_dir(dir, budget)?;
+    if only.is_empty() {
+        return Ok(all);
+    }
+    for o in only {
+        if !all.iter().any(|c| c.spec.id == *o || c.spec.claim.to_string() == *o) {
+            let ids: Vec<&str> = all.iter().map(|c| c.spec.id.as_str()).collect();
+            return Err(InputError::new("--only", o.as_str(), format!("no such claim; the claims are: {}", ids.join(", "))));
+        }
+    }
+    Ok(all.into_iter().filter(|c| only.iter().any(|o| c.spec.id == *o || c.spec.claim.to_string() == *o)).collect())
 }
 
 /// A pool of `threads` workers (all cores by default). Results do not depend on it.

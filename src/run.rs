@@ -303,7 +303,7 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
             "energy_drift_rate" => Some(observe::energy_drift_rate(&recorders, window)),
             "alpha_tail_exponent" => observe::tails::deepest(&alpha_hill),
             "power_law_exponent" => observe::tails::power_law_exponent(&recorders, window),
-            "stretched_exponent" => stretched.map(|(e, _)| e),
+            "stretched_exponent" => stretched.map(|(e, _, _)| e),
             other => unreachable!("observable {other} has no estimator"),
         };
         // An estimate that the data cannot support (too few tail values) is null
@@ -373,7 +373,7 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
             velocity_hill,
             alpha_hill,
             stretched_range: STRETCHED_RANGE,
-            stretched_bins: stretched.map_or(0, |(_, n)| n),
+            stretched_bins: stretched.map_or(0, |(_, n, _)| n),
             stretched_reference_distance: stretched_distance,
             alpha_speed_joint: observe::tails::joint(&recorders),
         }),

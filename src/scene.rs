@@ -276,6 +276,12 @@ impl Scene {
         for o in overrides {
             apply_override(&mut table, o)?;
         }
+        Scene::from_table(table, source, base)
+    }
+
+    /// Deserialises and validates a parsed scene table (overrides already applied);
+    /// `source` names it in errors and tables are read relative to `base`.
+    pub fn from_table(table: toml::Table, source: &str, base: &Path) -> Result<Scene, InputError> {
         let mut scene: Scene = serde_path_to_error::deserialize(toml::Value::Table(table.clone())).map_err(|e| {
             let mut key = e.path().to_string();
             if key == "." {

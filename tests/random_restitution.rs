@@ -81,7 +81,7 @@ fn correlated_shape_against_r_is_reported() {
         for r in [2.0, 3.0, 4.0] {
             let rep = run(&scene(&format!("rule = \"correlated\"\nalpha0 = {alpha0}\nR = {r}"), 10_000, 4, 200, 70, &["sampling.c_max=10"]));
             let h = &rep.histograms["c_x"];
-            let window = |lo, hi| granular::observe::tails::stretched_exponent(h, lo, hi).map(|(e, _)| format!("{:.3} ± {:.3}", e.mean, e.stderr)).unwrap_or("-".into());
+            let window = |lo, hi| granular::observe::tails::stretched_exponent(h, lo, hi).map(|(e, _, _)| format!("{:.3} ± {:.3}", e.mean, e.stderr)).unwrap_or("-".into());
             let k = rep.observables["kurtosis"];
             println!(
                 "FINDING α0 = {alpha0}, R = {r}: kurtosis {:.4} ± {:.4}; ν over 10⁻²–0.5 P(0): {}, over 10⁻⁵–10⁻² P(0): {}; drift {:+.4} ± {:.4}/collision",

@@ -15,6 +15,15 @@ pub struct LinearFit {
     pub dof: usize,
 }
 
+/// √var, with rounding below zero clamped; NaN stays NaN (never a zero error).
+fn error_from_variance(var: f64) -> f64 {
+    if var.is_nan() {
+        f64::NAN
+    } else {
+        var.max(0.0).sqrt()
+    }
+}
+
 /// Fits y = c0 + c1 (x − x0). Needs at least two points with distinct x and σ > 0.
 pub fn linear_fit(x: &[f64], y: &[f64], sigma: &[f64], x0: f64) -> LinearFit {
     assert!(x.len() >= 2 && x.len() == y.len() && y.len() == sigma.len());
@@ -43,7 +52,7 @@ impl LinearFit {
         // ∂r/∂c0 = −1/c1, ∂r/∂c1 = c0/c1².
         let (a, b) = (-1.0 / self.c1, self.c0 / (self.c1 * self.c1));
         let var = a * a * self.var_c0 + b * b * self.var_c1 + 2.0 * a * b * self.cov;
-        (r, var.max(0.0).sqrt())
+        (r, error_from_variance(var))
     }
 
     /// The value at x, with its error.
@@ -115,16 +124,22 @@ fn invert3(m: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
 
 impl QuadraticFit {
     /// The zero of the fitted parabola nearest x0 (Newton from the linear estimate),
-    /// with its error by the delta method: ∂u/∂c_k = −u^k/(c1 + 2c2u).
+    /// with its error by the delta method: ∂u/∂c_k = −u^k/(c1 + 2c2u). NaN when the
+    /// parabola has no zero that Newton's method reaches.
     pub fn root(&self) -> (f64, f64) {
         let [c0, c1, c2] = self.c;
         let mut u = -c0 / c1;
+        let mut converged = false;
         for _ in 0..50 {
             let step = (c0 + c1 * u + c2 * u * u) / (c1 + 2.0 * c2 * u);
             u -= step;
-            if step.abs() < 1e-15 {
+            if step.abs() <= 1e-14 * (1.0 + u.abs()) {
+                converged = true;
                 break;
             }
+        }
+        if !converged || !u.is_finite() {
+            return (f64::NAN, f64::NAN);
         }
         let slope = c1 + 2.0 * c2 * u;
         let g = [-1.0 / slope, -u / slope, -u * u / slope];
@@ -134,14 +149,14 @@ impl QuadraticFit {
                 var += g[i] * self.cov[i][j] * g[j];
             }
         }
-        (self.x0 + u, var.max(0.0).sqrt())
+        (self.x0 + u, error_from_variance(var))
     }
 
     /// Slope at the root, with its error.
     pub fn slope_at(&self, x: f64) -> (f64, f64) {
         let u = x - self.x0;
         let var = self.cov[1][1] + 4.0 * u * self.cov[1][2] + 4.0 * u * u * self.cov[2][2];
-        (self.c[1] + 2.0 * self.c[2] * u, var.max(0.0).sqrt())
+        (self.c[1] + 2.0 * self.c[2] * u, error_from_variance(var))
     }
 }
 

@@ -265,11 +265,13 @@ pub fn stretched_reference_distance(h: &Histogram, lo: f64, hi: f64) -> f64 {
 
 /// Fit of ln(−ln(P/P0)) = ln β + ν ln|c| over the precise c_x histogram bins with
 /// `lo` ≤ P/P0 ≤ `hi` (both sides of c = 0 pooled by symmetry; P0 from
-/// `central_density`). Returns ν with its error, and the number of bins used. The
+/// `central_density`). Returns ν with its error, the number of bins used and the
+/// smallest P/P0 among them (how deep the fit reached). The
 /// error of P0, common to all points, is not propagated.
-pub fn stretched_exponent(h: &Histogram, lo: f64, hi: f64) -> Option<(Estimate, usize)> {
+pub fn stretched_exponent(h: &Histogram, lo: f64, hi: f64) -> Option<(Estimate, usize, f64)> {
     let p0 = central_density(h);
     let (mut x, mut y, mut s) = (Vec::new(), Vec::new(), Vec::new());
+    let mut deepest = f64::INFINITY;
     for k in 0..h.density.len() {
         let c = 0.5 * (h.edges[k] + h.edges[k + 1]);
         let p = h.density[k];
@@ -277,6 +279,7 @@ pub fn stretched_exponent(h: &Histogram, lo: f64, hi: f64) -> Option<(Estimate, 
         if c.abs() < 0.25 || !(lo..=hi).contains(&r) || !precise(h, k) {
             continue;
         }
+        deepest = deepest.min(r);
         let l = -libm::log(r);
         x.push(libm::log(c.abs()));
         y.push(libm::log(l));
@@ -288,5 +291,5 @@ pub fn stretched_exponent(h: &Histogram, lo: f64, hi: f64) -> Option<(Estimate, 
     let f = linear_fit(&x, &y, &s, 0.0);
     let inflate = (f.chi2 / f.dof.max(1) as f64).sqrt().max(1.0);
     let e = Estimate { mean: f.c1, stderr: f.var_c1.sqrt() * inflate, tau_int: f64::NAN, window: 0, stderr_between_replicas: None, reliable: true };
-    Some((e, x.len()))
+    Some((e, x.len(), deepest))
 }

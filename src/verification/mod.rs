@@ -2,11 +2,30 @@
 //! analytic checks of the test suite at larger budgets, written up as a Markdown
 //! report with SVG figures. The scene builders here are also what the tests use.
 
+pub mod figures;
 pub mod plot;
 pub mod rrc;
 pub mod thermostat;
 
 use crate::scene::Scene;
+
+/// How much to spend: `quick` for a look (minutes on 2 cores), `full` for the
+/// committed reports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Budget {
+    Quick,
+    Full,
+}
+
+impl Budget {
+    pub fn name(self) -> &'static str {
+        match self {
+            Budget::Quick => "quick",
+            Budget::Full => "full",
+        }
+    }
+}
 
 /// A white-noise thermostat scene (D = 1, density 1), started at the first-Sonine T_st.
 pub fn thermostat_scene(d: usize, alpha: f64, particles: usize, replicas: usize, samples: usize, seed: u64) -> Scene {

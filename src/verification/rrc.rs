@@ -2,13 +2,12 @@
 //! uncorrelated μ against F(s) = 1, the α^(−3) tail of the correlated model, its shape
 //! (kurtosis, ν) against R, and the balancing R* (PHYSICS.md §4, §6; claims 9–11).
 
-use super::plot::{plot, Series, PALETTE};
-use super::thermostat::Budget;
+use super::figures;
+use super::Budget;
 use crate::observe::fit::linear_fit;
 use crate::report::Report;
 use crate::run;
 use crate::scene::Scene;
-use crate::theory;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
@@ -104,7 +103,7 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
             let s = rrc_scene(&format!("rule = \"correlated\"\nalpha0 = {alpha0}\nR = {big_r}"), n, r, samples, 2200, &["sampling.c_max=10"]);
             let rep = run::run(&s, &|_| {});
             let h = &rep.histograms["c_x"];
-            let nu = |lo, hi| crate::observe::tails::stretched_exponent(h, lo, hi).map(|(e, _)| format!("{:.3} ± {:.3}", e.mean, e.stderr)).unwrap_or("-".into());
+            let nu = |lo, hi| crate::observe::tails::stretched_exponent(h, lo, hi).map(|(e, _, _)| format!("{:.3} ± {:.3}", e.mean, e.stderr)).unwrap_or("-".into());
             let o = &rep.observables;
             let _ = writeln!(
                 md,
@@ -155,47 +154,16 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
     let s = rrc_scene(&format!("rule = \"correlated\"\nalpha0 = {alpha0}\nR = {r_star}"), long.0, long.1, long.2, 2600, &["sampling.c_max=8"]);
     let rep = run::run(&s, &|_| {});
     let mu = &rep.histograms["alpha"];
-    let mu_points: Vec<(f64, f64)> = (0..mu.density.len())
-        .filter(|k| mu.density[*k] > 0.0)
-        .map(|k| ((mu.edges[k] * mu.edges[k + 1]).sqrt().log10(), mu.density[k].log10()))
-        .collect();
-    let anchor = mu_points.iter().find(|p| p.0 >= 1.0).copied().unwrap_or((1.0, -3.0));
-    let cube: Vec<(f64, f64)> = [0.3, 3.0].iter().map(|x| (*x, anchor.1 - 3.0 * (x - anchor.0))).collect();
-    plot(
-        &out.join("rrc-mu.svg"),
-        &format!("collision-weighted μ(α), α0 = {alpha0}, R* = {r_star:.3}"),
-        "log10 α",
-        "log10 μ(α)",
-        &[
-            Series { label: "DSMC".into(), points: mu_points, error: None, line: false, color: PALETTE[0] },
-            Series { label: "α^(−3)".into(), points: cube, error: None, line: true, color: PALETTE[1] },
-        ],
-    )?;
+    let label = format!("DSMC, {} velocity samples", long.0 * long.1 * long.2);
+    figures::mu_loglog(&out.join("rrc-mu.svg"), &format!("collision-weighted μ(α), α0 = {alpha0}, R* = {r_star:.3}"), &[(label.clone(), mu)])?;
     let h = &rep.histograms["c_x"];
+    figures::pcx_log(&out.join("rrc-pcx.svg"), &format!("P(c_x), correlated RRC at R* = {r_star:.3}, α0 = {alpha0}"), &[(label.clone(), h)])?;
+    figures::pcx_linear(&out.join("rrc-pcx-linear.svg"), &format!("P(c_x), correlated RRC at R* = {r_star:.3}, α0 = {alpha0}"), &[(label, h)])?;
     let p0 = crate::observe::tails::central_density(h);
-    let measured: Vec<(f64, f64)> = (0..h.density.len())
-        .filter(|k| h.density[*k] > 0.0)
-        .map(|k| (0.5 * (h.edges[k] + h.edges[k + 1]), (h.density[k] / p0).log10()))
-        .collect();
-    let (a, beta) = theory::stretched_exponential(1.5);
-    let grid: Vec<f64> = (-60..=60).map(|k| k as f64 * 0.1).collect();
-    let stretched: Vec<(f64, f64)> = grid.iter().map(|c| (*c, (a * (-beta * c.abs().powf(1.5)).exp() / p0).log10())).collect();
-    let gauss: Vec<(f64, f64)> = grid.iter().filter(|c| c.abs() < 4.2).map(|c| (*c, (theory::gaussian_marginal(*c) / p0).log10())).collect();
-    plot(
-        &out.join("rrc-pcx.svg"),
-        &format!("P(c_x)/P(0), correlated RRC at R*, {} velocity samples", long.0 * long.1 * long.2),
-        "c_x = v_x/√(2T)",
-        "log10 P/P(0)",
-        &[
-            Series { label: "DSMC".into(), points: measured, error: None, line: false, color: PALETTE[0] },
-            Series { label: "stretched exponential, ν = 3/2".into(), points: stretched, error: None, line: true, color: PALETTE[1] },
-            Series { label: "Gaussian".into(), points: gauss, error: None, line: true, color: PALETTE[3] },
-        ],
-    )?;
     let floor = h.density.iter().filter(|d| **d > 0.0).fold(f64::INFINITY, |m, d| m.min(*d)) / p0;
     let _ = writeln!(
         md,
-        "\n## Figures (α0 = {alpha0} at R* = {r_star:.3}; N = {}, {} replicas, {} snapshots)\n\nThe smallest resolved P/P(0) is {floor:.1e}. μ(α) tail exponent: {:.3} ± {:.3}; ν = {:.3} ± {:.3}; kurtosis {:.4} ± {:.4}.\n\n![μ(α)](rrc-mu.svg)\n\n![P(c_x)](rrc-pcx.svg)\n",
+        "\n## Figures (α0 = {alpha0} at R* = {r_star:.3}; N = {}, {} replicas, {} snapshots)\n\nThe smallest resolved P/P(0) is {floor:.1e}. μ(α) tail exponent: {:.3} ± {:.3}; ν = {:.3} ± {:.3}; kurtosis {:.4} ± {:.4}.\n\n![μ(α)](rrc-mu.svg)\n\n![P(c_x)](rrc-pcx.svg)\n\n![P(c_x), linear](rrc-pcx-linear.svg)\n",
         long.0,
         long.1,
         long.2,

@@ -12,13 +12,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
-/// How much to spend: `quick` for a look (about a minute on 2 cores), `full` for the
-/// committed report.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Budget {
-    Quick,
-    Full,
-}
+pub use super::Budget;
 
 impl Budget {
     /// (particles, replicas, samples) of each thermostat point.

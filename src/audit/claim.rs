@@ -1,0 +1,271 @@
+//! The claim file schema (verification/claims/*.toml) and its expansion into the
+//! scenes to run. Every key is checked as for scenes: unknown keys, bad values and
+//! missing files are one-line errors naming the claim file and the key.
+
+use super::measure::{Criterion, Measure};
+use crate::error::InputError;
+use crate::scene::{apply_override, Scene};
+use crate::verification::Budget;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// Models of the paper that this build does not implement yet: a claim that needs
+/// one is reported as `not implemented`, never skipped.
+pub const PLANNED_RULES: [&str; 2] = ["rough", "walton"];
+pub const PLANNED_FORCINGS: [&str; 1] = ["multiplicative"];
+
+/// One published claim, as written in its file.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClaimSpec {
+    /// Short name used by `--only`: lower-case letters, digits and dashes.
+    pub id: String,
+    /// The item of PHYSICS.md §7.
+    pub claim: u32,
+    /// The paper's words.
+    pub statement: String,
+    /// Where in the paper (section, figure).
+    pub source: String,
+    #[serde(rename = "check")]
+    pub checks: Vec<CheckSpec>,
+}
+
+/// One measurement that the claim needs, with its own criterion. A claim is
+/// supported only when every check is.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CheckSpec {
+    /// What is measured, in one line.
+    pub what: String,
+    /// A scene file (relative to the claim file) or an inline scene table.
+    pub scene: SceneRef,
+    /// Overrides applied to the scene (as `--set`).
+    #[serde(default)]
+    pub set: Vec<String>,
+    #[serde(default)]
+    pub sweep: Option<Sweep>,
+    /// A second scene to compare with (`difference` without `reference`).
+    #[serde(default)]
+    pub baseline: Option<Baseline>,
+    /// A control: a case where the answer is known, run to show that the check can
+    /// pass. A control that does not pass makes the claim inconclusive, never
+    /// contradicted or supported.
+    #[serde(default)]
+    pub control: bool,
+    pub measure: Measure,
+    pub criterion: Criterion,
+    /// Why this criterion says what the paper says, with the numbers' sources.
+    pub why: String,
+    /// Budget overrides (particles, replicas, sampling) of the quick and full audits.
+    pub quick: Vec<String>,
+    pub full: Vec<String>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum SceneRef {
+    File(String),
+    Inline(toml::Table),
+}
+
+/// The scene a check compares with, with its own overrides (the budget's apply too).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Baseline {
+    pub scene: SceneRef,
+    #[serde(default)]
+    pub set: Vec<String>,
+}
+
+/// One scene key set to each value in turn. Point k runs with seed + k, so the
+/// points are independent and a fit over them has honest errors.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sweep {
+    pub key: String,
+    pub values: Vec<f64>,
+}
+
+/// A loaded claim: its spec and, for each check, what to run.
+#[derive(Clone, Debug)]
+pub struct Claim {
+    pub file: PathBuf,
+    pub spec: ClaimSpec,
+    pub plans: Vec<Plan>,
+}
+
+#[derive(Clone, Debug)]
+pub enum Plan {
+    /// One scene per sweep point (one scene without a sweep), labelled, with its
+    /// sweep value; the baseline, if any, comes last.
+    Runs(Vec<Point>),
+    /// The model this build lacks (a rule or a forcing kind).
+    NotImplemented(String),
+}
+
+#[derive(Clone, Debug)]
+pub struct Point {
+    pub label: String,
+    pub value: Option<f64>,
+    pub scene: Scene,
+}
+
+/// Reads and validates every `*.toml` in `dir` (sorted by file name), expanded at
+/// `budget`. Nothing runs until every file has passed.
+pub fn load_dir(dir: &Path, budget: Budget) -> Result<Vec<Claim>, InputError> {
+    let source = dir.display().to_string();
+    let entries = std::fs::read_dir(dir).map_err(|e| InputError::new(&source, "", format!("cannot read the claims directory: {e}")))?;
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(InputError::new(&source, "", "no claim files (*.toml) in this directory"));
+    }
+    let claims = files.iter().map(|f| load(f, budget)).collect::<Result<Vec<_>, _>>()?;
+    for (k, c) in claims.iter().enumerate() {
+        if let Some(other) = claims[..k].iter().find(|o| o.spec.id == c.spec.id) {
+            return Err(InputError::new(
+                c.file.display().to_string(),
+                "id",
+                format!("`{}` is also the id of {}", c.spec.id, other.file.display()),
+            ));
+        }
+    }
+    Ok(claims)
+}
+
+/// Reads and validates one claim file.
+pub fn load(file: &Path, budget: Budget) -> Result<Claim, InputError> {
+    let source = file.display().to_string();
+    let text = std::fs::read_to_string(file).map_err(|e| InputError::new(&source, "", format!("cannot read the claim file: {e}")))?;
+    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+        let line = e.span().map(|s| 1 + text.as_bytes()[..s.start.min(text.len())].iter().filter(|&&b| b == b'\n').count());
+        InputError::new(&source, line.map(|l| format!("line {l}")).unwrap_or_default(), format!("TOML syntax error: {}", e.message()))
+    })?;
+    let spec: ClaimSpec = serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+        let key = e.path().to_string();
+        InputError::new(&source, if key == "." { String::new() } else { key }, e.into_inner().message().to_string())
+    })?;
+    let bad = |key: &str, message: String| InputError::new(&source, key, message);
+    if spec.id.is_empty() || !spec.id.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-') {
+        return Err(bad("id", format!("`{}`: use lower-case letters, digits and dashes", spec.id)));
+    }
+    if spec.claim == 0 {
+        return Err(bad("claim", "the item number of PHYSICS.md §7 starts at 1".into()));
+    }
+    if spec.checks.iter().all(|c| c.control) {
+        return Err(bad("check", "a claim needs at least one [[check]] that is not a control".into()));
+    }
+    let base = file.parent().unwrap_or(Path::new("."));
+    let mut plans = Vec::new();
+    for (i, check) in spec.checks.iter().enumerate() {
+        let key = |k: &str| format!("check[{i}].{k}");
+        check.criterion.validate().map_err(|(k, m)| bad(&key(if k.is_empty() { "criterion".into() } else { format!("criterion.{k}") }.as_str()), m))?;
+        let values: &[f64] = check.sweep.as_ref().map_or(&[], |s| &s.values);
+        check.measure.validate_with(values.len(), values, check.baseline.is_some()).map_err(|(k, m)| bad(&key(k), m))?;
+        if let Some(s) = &check.sweep {
+            if s.values.is_empty() {
+                return Err(bad(&key("sweep.values"), "a sweep needs at least one value".into()));
+            }
+            if let Some(v) = s.values.iter().find(|v| !v.is_finite()) {
+                return Err(bad(&key("sweep.values"), format!("{v} is not a finite number")));
+            }
+            if (1..s.values.len()).any(|k| s.values[..k].contains(&s.values[k])) {
+                return Err(bad(&key("sweep.values"), "the values must be distinct".into()));
+            }
+        }
+        plans.push(plan(check, i, budget, base, &source)?);
+    }
+    Ok(Claim { file: file.to_path_buf(), spec, plans })
+}
+
+/// The scenes of one check: the scene with its overrides, the budget's, then each
+/// sweep value and its seed offset; then the baseline, seeded after the sweep.
+fn plan(check: &CheckSpec, i: usize, budget: Budget, base: &Path, source: &str) -> Result<Plan, InputError> {
+    let budget_overrides = match budget {
+        Budget::Quick => &check.quick,
+        Budget::Full => &check.full,
+    };
+    let (table, scene_source, scene_base) = scene_table(&check.scene, &format!("check[{i}].scene"), base, source)?;
+    let mut table = table;
+    for o in check.set.iter().chain(budget_overrides) {
+        apply_override(&mut table, o).map_err(|e| InputError::new(source, format!("check[{i}]"), e.to_string()))?;
+    }
+    if let Some(model) = planned_model(&table) {
+        return Ok(Plan::NotImplemented(model));
+    }
+    let values: Vec<Option<f64>> = match &check.sweep {
+        Some(s) => s.values.iter().copied().map(Some).collect(),
+        None => vec![None],
+    };
+    let mut runs = Vec::new();
+    for (k, value) in values.into_iter().enumerate() {
+        let mut t = table.clone();
+        let label = match (value, &check.sweep) {
+            (Some(v), Some(s)) => {
+                apply_override(&mut t, &format!("{}={}", s.key, toml_number(v)))
+                    .map_err(|e| InputError::new(source, format!("check[{i}].sweep.key"), e.to_string()))?;
+                format!("{} = {}", s.key, v)
+            }
+            _ => "—".to_string(),
+        };
+        let mut scene = Scene::from_table(t, &scene_source, &scene_base)?;
+        scene.seed = scene.seed.wrapping_add(k as u64);
+        check.measure.validate_for(&scene).map_err(|(key, m)| InputError::new(source, format!("check[{i}].{key}"), m))?;
+        runs.push(Point { label, value, scene });
+    }
+    if let Some(b) = &check.baseline {
+        let (mut t, b_source, b_base) = scene_table(&b.scene, &format!("check[{i}].baseline.scene"), base, source)?;
+        for o in b.set.iter().chain(budget_overrides) {
+            apply_override(&mut t, o).map_err(|e| InputError::new(source, format!("check[{i}].baseline"), e.to_string()))?;
+        }
+        if let Some(model) = planned_model(&t) {
+            return Ok(Plan::NotImplemented(model));
+        }
+        let mut scene = Scene::from_table(t, &b_source, &b_base)?;
+        scene.seed = scene.seed.wrapping_add(runs.len() as u64);
+        check.measure.validate_for(&scene).map_err(|(key, m)| InputError::new(source, format!("check[{i}].baseline.{key}"), m))?;
+        runs.push(Point { label: super::measure::BASELINE.into(), value: None, scene });
+    }
+    Ok(Plan::Runs(runs))
+}
+
+/// The scene table of a check (read from its file, or inline), the name to give it
+/// in errors, and the directory its own files are relative to.
+fn scene_table(scene: &SceneRef, key: &str, base: &Path, source: &str) -> Result<(toml::Table, String, PathBuf), InputError> {
+    match scene {
+        SceneRef::Inline(t) => Ok((t.clone(), format!("{source} {key}"), base.to_path_buf())),
+        SceneRef::File(f) => {
+            let path = base.join(f);
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| InputError::new(source, key, format!("cannot read the scene file {}: {e}", path.display())))?;
+            let t: toml::Table = text
+                .parse()
+                .map_err(|e: toml::de::Error| InputError::new(path.display().to_string(), "", format!("TOML syntax error: {}", e.message())))?;
+            let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+            Ok((t, format!("{source} {key} ({})", path.display()), dir))
+        }
+    }
+}
+
+/// The planned model a scene table names, if any.
+fn planned_model(table: &toml::Table) -> Option<String> {
+    let named = |section: &str, tag: &str| table.get(section).and_then(|s| s.get(tag)).and_then(|v| v.as_str()).map(str::to_string);
+    if let Some(rule) = named("collision", "rule").filter(|r| PLANNED_RULES.contains(&r.as_str())) {
+        return Some(format!("collision rule `{rule}`"));
+    }
+    named("forcing", "kind").filter(|k| PLANNED_FORCINGS.contains(&k.as_str())).map(|k| format!("forcing `{k}`"))
+}
+
+/// A sweep value as a TOML number literal.
+fn toml_number(v: f64) -> String {
+    // Integral values are written as integers, so that integer keys (particles) can
+    // be swept too; float keys accept integers.
+    if v.fract() == 0.0 && v.abs() < 1e15 {
+        format!("{}", v as i64)
+    } else {
+        format!("{v:?}")
+    }
+}

@@ -1,0 +1,221 @@
+//! The audit's outputs: the verdict table (terminal), audit.md with every measured
+//! value, criterion and run, audit.json, and the figures of each claim.
+
+use super::{Audit, CheckResult, ClaimResult, Runs};
+use crate::audit::claim::{Claim, Plan};
+use crate::verification::figures;
+use crate::verification::plot::{plot, Series, PALETTE};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// A value and its error, rounded to the error's second significant digit.
+pub fn with_error(mean: Option<f64>, stderr: Option<f64>) -> String {
+    match (mean, stderr) {
+        (Some(m), Some(s)) if s > 0.0 => {
+            let digits = 1 - libm::floor(libm::log10(s)) as i32;
+            if (0..=8).contains(&digits) {
+                let d = digits as usize;
+                format!("{m:.d$} ± {s:.d$}")
+            } else {
+                format!("{m:.3e} ± {s:.1e}")
+            }
+        }
+        (Some(m), Some(_)) => format!("{m:.6} (exact)"),
+        (Some(m), None) => format!("{m:.4} ± ?"),
+        _ => "—".into(),
+    }
+}
+
+/// Text for a Markdown table cell: `|` (as in |c_x|) would end the cell.
+fn cell(text: &str) -> String {
+    text.replace('|', "\\|")
+}
+
+/// The table printed on the terminal.
+pub fn table(audit: &Audit) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "{:<4} {:<32} {:>22}  {:<28} {:<16} {:>8}", "#", "claim", "measured ± stderr", "criterion", "verdict", "time/s");
+    for c in &audit.claims {
+        let _ = writeln!(
+            s,
+            "{:<4} {:<32} {:>22}  {:<28} {:<16} {:>8.1}",
+            c.claim,
+            c.id,
+            with_error(c.measured, c.stderr),
+            c.criterion,
+            c.verdict.name(),
+            c.wall_seconds
+        );
+    }
+    let _ = writeln!(s, "\n{} budget, {:.0} s elapsed on {} threads", audit.budget.name(), audit.wall_seconds, audit.threads);
+    s
+}
+
+/// Writes the figures of every claim into `dir/figures` and records them (paths
+/// relative to `dir`) in the claim results.
+pub fn write_figures(dir: &Path, audit: &mut Audit, claims: &[Claim], runs: &Runs) -> Result<(), String> {
+    let fig_dir = dir.join("figures");
+    std::fs::create_dir_all(&fig_dir).map_err(|e| format!("{}: cannot create: {e}", fig_dir.display()))?;
+    for (result, claim) in audit.claims.iter_mut().zip(claims) {
+        let mut names = Vec::new();
+        let mut drawn: Vec<Vec<usize>> = Vec::new();
+        for (i, (check, plan)) in result.checks.iter().zip(&claim.plans).enumerate() {
+            let Plan::Runs(_) = plan else { continue };
+            let stem = format!("{}-{}", result.id, i + 1);
+            // Checks that measure other things of the same runs share their figures.
+            let ids: Vec<usize> = check.runs.iter().map(|r| r.run).collect();
+            let shared = drawn.contains(&ids);
+            drawn.push(ids);
+            let reports: Vec<(String, &crate::report::Report)> =
+                check.runs.iter().filter_map(|r| runs.report(r.run).map(|rep| (if r.label == "—" { "DSMC".into() } else { r.label.clone() }, rep))).collect();
+            if reports.is_empty() {
+                continue;
+            }
+            let title = |what: &str| format!("claim {} ({}): {what}", result.claim, result.id);
+            if !shared {
+                distributions(&fig_dir, &stem, &title, &reports, &mut names)?;
+            }
+            if let (Some(sweep), Some(observable)) = (&claim.spec.checks[i].sweep, claim.spec.checks[i].measure.swept_observable()) {
+                let name = format!("{stem}-sweep.svg");
+                sweep_figure(&fig_dir.join(&name), &title(&format!("{observable} against {}", sweep.key)), &sweep.key, observable, &sweep.values, check, runs)?;
+                names.push(format!("figures/{name}"));
+            }
+        }
+        result.figures = names;
+    }
+    Ok(())
+}
+
+/// P(c_x) on both scales, and μ(α) where the runs record it.
+fn distributions(
+    fig_dir: &Path,
+    stem: &str,
+    title: &dyn Fn(&str) -> String,
+    reports: &[(String, &crate::report::Report)],
+    names: &mut Vec<String>,
+) -> Result<(), String> {
+    let c_x: Vec<(String, &crate::observe::Histogram)> = reports.iter().filter_map(|(l, r)| r.histograms.get("c_x").map(|h| (l.clone(), h))).collect();
+    let name = format!("{stem}-pcx-log.svg");
+    figures::pcx_log(&fig_dir.join(&name), &title("P(c_x), log-linear"), &c_x)?;
+    names.push(format!("figures/{name}"));
+    let name = format!("{stem}-pcx-linear.svg");
+    figures::pcx_linear(&fig_dir.join(&name), &title("P(c_x), linear"), &c_x)?;
+    names.push(format!("figures/{name}"));
+    let mu: Vec<(String, &crate::observe::Histogram)> = reports.iter().filter_map(|(l, r)| r.histograms.get("alpha").map(|h| (l.clone(), h))).collect();
+    if !mu.is_empty() {
+        let name = format!("{stem}-mu.svg");
+        figures::mu_loglog(&fig_dir.join(&name), &title("collision-weighted μ(α)"), &mu)?;
+        names.push(format!("figures/{name}"));
+    }
+    Ok(())
+}
+
+/// The observable against the swept value, with the theory of the run reports
+/// where they have one (the first-Sonine kurtosis, for example).
+fn sweep_figure(path: &Path, title: &str, key: &str, observable: &str, values: &[f64], check: &CheckResult, runs: &Runs) -> Result<(), String> {
+    let mut measured = Vec::new();
+    let mut error = Vec::new();
+    let mut theory = Vec::new();
+    for (r, &x) in check.runs.iter().zip(values) {
+        if let Some(rep) = runs.report(r.run) {
+            if let Some(e) = rep.observables.get(observable) {
+                measured.push((x, e.mean));
+                error.push(e.stderr);
+            }
+            if let Some(t) = rep.theory.get(observable) {
+                theory.push((x, *t));
+            }
+        }
+    }
+    let mut series = vec![Series { label: "DSMC".into(), points: measured, error: Some(error), line: false, color: PALETTE[0] }];
+    if !theory.is_empty() {
+        series.push(Series { label: "analytic prediction (PHYSICS.md §6)".into(), points: theory, error: None, line: true, color: PALETTE[3] });
+    }
+    plot(path, title, key, observable, &series)
+}
+
+/// audit.md: the verdict table, then every claim with its checks, values, runs and
+/// figures.
+pub fn markdown(audit: &Audit) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# Claims audit: Barrat & Trizac, random inelasticity and velocity fluctuations in a driven granular gas\n");
+    let _ = writeln!(
+        s,
+        "Generated by `cargo run --release -- audit --budget {}` from `{}`. The whole audit took **{:.0} s** of elapsed time on {} threads.\n",
+        audit.budget.name(),
+        audit.claims_dir,
+        audit.wall_seconds,
+        audit.threads
+    );
+    let _ = writeln!(
+        s,
+        "Verdicts: a value's confidence interval is m ± (kσ + a), σ its standard error (independent replicas, autocorrelation-corrected) and a the stated systematic allowance. \
+         *supported*: the interval lies on the claim's side of the criterion; *contradicted*: wholly on the other side; *inconclusive*: it straddles the boundary; \
+         *not implemented*: the model does not exist in this build yet. A claim is supported only if every check is. The measured value shown is the deciding one.\n"
+    );
+    let _ = writeln!(s, "| # | claim | measured ± stderr | at | criterion | verdict | run time (s) |\n|---|---|---|---|---|---|---|");
+    for c in &audit.claims {
+        let _ = writeln!(
+            s,
+            "| {} | [{}](#{}) | {} | {} | {} | **{}** | {:.1} |",
+            c.claim,
+            c.id,
+            c.id,
+            with_error(c.measured, c.stderr),
+            cell(&c.deciding),
+            cell(&c.criterion),
+            c.verdict.name(),
+            c.wall_seconds
+        );
+    }
+    let _ = writeln!(s, "\nRun times are the sums of the claim's runs, which ran in parallel with the others' (shared runs count in each claim).");
+    for c in &audit.claims {
+        claim_section(&mut s, c);
+    }
+    s
+}
+
+fn claim_section(s: &mut String, c: &ClaimResult) {
+    let _ = writeln!(s, "\n## {}\n", c.id);
+    let _ = writeln!(s, "**Claim {}** ({}), from `{}`:\n", c.claim, c.source, c.file);
+    let _ = writeln!(s, "> {}\n", c.statement.trim());
+    let _ = writeln!(s, "**Verdict: {}.**", c.verdict.name());
+    for (i, k) in c.checks.iter().enumerate() {
+        let control = if k.control { " (control: it must pass for the claim to be decided)" } else { "" };
+        let _ = writeln!(s, "\n### Check {}: {} — {}{control}\n", i + 1, k.what, k.verdict.name());
+        if let Some(m) = &k.missing_model {
+            let _ = writeln!(s, "Not run: this build has no {m}. The check is kept so that it runs as soon as the model exists.\n");
+        }
+        let _ = writeln!(s, "- measured: {}\n- criterion: {}\n- why: {}\n", k.measure, k.criterion, k.why.trim());
+        if !k.values.is_empty() {
+            let _ = writeln!(s, "| point | measured ± stderr | verdict | note |\n|---|---|---|---|");
+            for v in &k.values {
+                let m = Some(v.value.mean).filter(|x| x.is_finite());
+                let e = Some(v.value.stderr).filter(|x| x.is_finite());
+                let note = match &v.value.caveat {
+                    Some(c) if v.value.detail.is_empty() => c.clone(),
+                    Some(c) => format!("{}; **{c}**", v.value.detail),
+                    None => v.value.detail.clone(),
+                };
+                let _ = writeln!(s, "| {} | {} | {} | {} |", cell(&v.value.label), with_error(m, e), v.verdict.name(), cell(&note));
+            }
+        }
+        if !k.runs.is_empty() {
+            let _ = writeln!(s, "\nRuns:\n\n| point | N | replicas | snapshots | collisions | wall (s) | digest |\n|---|---|---|---|---|---|---|");
+            for r in &k.runs {
+                let _ = writeln!(s, "| {} | {} | {} | {} | {:.3e} | {:.1} | `{}` |", cell(&r.label), r.particles, r.replicas, r.samples, r.collisions as f64, r.wall_seconds, r.digest);
+            }
+            for r in &k.runs {
+                for w in &r.warnings {
+                    let _ = writeln!(s, "\n- warning ({}): {w}", r.label);
+                }
+            }
+        }
+    }
+    if !c.figures.is_empty() {
+        let _ = writeln!(s, "\nFigures:\n");
+        for f in &c.figures {
+            let _ = writeln!(s, "![{f}]({f})");
+        }
+    }
+}

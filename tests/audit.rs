@@ -1,0 +1,245 @@
+//! The claims audit as a user meets it: the shipped claim files cover every claim
+//! of PHYSICS.md §7 and validate at both budgets; `granular audit --json` keeps its
+//! contract and does not depend on the thread count; a model this build lacks is
+//! `not implemented`; bad claim files exit with status 2 and one line naming the
+//! file and the key, before anything runs or is written.
+
+use granular::audit::claim::{load_dir, Plan};
+use granular::verification::Budget;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn granular(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_granular")).args(args).output().expect("binary runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("granular-audit-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+const SCENE: &str = r#"
+name = "small thermostat"
+dimension = 2
+particles = 300
+replicas = 2
+seed = 5
+[collision]
+rule = "constant"
+alpha = 0.8
+[forcing]
+kind = "white-noise"
+strength = 1.0
+[sampling]
+warmup = 3.0
+samples = 200
+interval = 0.5
+"#;
+
+/// A small claim with a per-run measure over a sweep and a crossing, and one
+/// whose model does not exist.
+const CLAIM: &str = r#"
+id = "small"
+claim = 1
+statement = "a test claim"
+source = "tests/audit.rs"
+
+[[check]]
+what = "kurtosis below 1"
+scene = "scenes/scene.toml"
+sweep = { key = "collision.alpha", values = [0.6, 0.8, 0.9] }
+measure = { kind = "observable", name = "kurtosis" }
+criterion = { below = 1.0 }
+why = "test"
+quick = []
+full = ["sampling.samples=60"]
+
+[[check]]
+what = "crossing"
+scene = "scenes/scene.toml"
+sweep = { key = "collision.alpha", values = [0.6, 0.8, 0.9] }
+measure = { kind = "crossing", observable = "kurtosis" }
+criterion = { inside = [0.0, 1.0], k = 2 }
+why = "test"
+quick = []
+full = []
+"#;
+
+const PLANNED: &str = r#"
+id = "rough"
+claim = 6
+statement = "rough"
+source = "tests/audit.rs"
+
+[[check]]
+what = "exponent"
+measure = { kind = "exponent", range = [1e-5, 0.5] }
+criterion = { inside = [1.9, 2.1] }
+why = "test"
+quick = []
+full = []
+[check.scene]
+dimension = 2
+particles = 100
+collision = { rule = "rough", alpha_n = 0.7, alpha_t = 0.0 }
+forcing = { kind = "white-noise", strength = 1.0 }
+"#;
+
+fn claims_dir(name: &str, files: &[(&str, &str)]) -> PathBuf {
+    let dir = scratch(name);
+    std::fs::create_dir_all(dir.join("scenes")).unwrap();
+    std::fs::write(dir.join("scenes/scene.toml"), SCENE).unwrap();
+    for (file, text) in files {
+        std::fs::write(dir.join(file), text).unwrap();
+    }
+    dir
+}
+
+/// Every claim of PHYSICS.md §7 (1 to 12) has a file, and every file loads at both
+/// budgets (the paths to the scenes resolve, the observables exist).
+#[test]
+fn shipped_claims_cover_every_claim_and_validate() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("verification/claims");
+    for budget in [Budget::Quick, Budget::Full] {
+        let claims = load_dir(&dir, budget).unwrap_or_else(|e| panic!("{e}"));
+        for n in 1..=12 {
+            assert!(claims.iter().any(|c| c.spec.claim == n), "no claim file for claim {n}");
+        }
+        let missing: Vec<&str> = claims
+            .iter()
+            .filter(|c| c.plans.iter().any(|p| matches!(p, Plan::NotImplemented(_))))
+            .map(|c| c.spec.id.as_str())
+            .collect();
+        println!("{} claims at the {} budget; not implemented: {missing:?}", claims.len(), budget.name());
+        // Exactly the models this build lacks: rough, Walton, multiplicative.
+        assert_eq!(missing.len(), 3, "{missing:?}");
+    }
+}
+
+#[test]
+fn audit_json_contract_and_thread_independence() {
+    let dir = claims_dir("contract", &[("a.toml", CLAIM), ("b.toml", PLANNED)]);
+    let out1 = dir.join("out1");
+    let out2 = dir.join("out2");
+    let run = |out: &Path, threads: &str| {
+        let o = granular(&["audit", "--json", "--claims", dir.to_str().unwrap(), "--out", out.to_str().unwrap(), "--threads", threads]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).expect("stdout is JSON")
+    };
+    let a = run(&out1, "1");
+    let b = run(&out2, "2");
+    let claims = a["claims"].as_array().unwrap();
+    assert_eq!(claims.len(), 2);
+    for c in claims {
+        for key in ["id", "verdict", "measured", "stderr", "criterion", "wall_seconds", "checks", "figures"] {
+            assert!(c.get(key).is_some(), "claim without `{key}`: {c}");
+        }
+        let v = c["verdict"].as_str().unwrap();
+        assert!(["supported", "contradicted", "inconclusive", "not implemented"].contains(&v), "{v}");
+    }
+    assert_eq!(claims[0]["id"], "small");
+    assert_eq!(claims[1]["verdict"], "not implemented");
+    assert!(claims[1]["checks"][0]["missing_model"].as_str().unwrap().contains("rough"));
+    // The crossing has a value and an error; results do not depend on the threads.
+    let crossing = &claims[0]["checks"][1]["values"][0];
+    assert!(crossing["mean"].as_f64().is_some_and(f64::is_finite) && crossing["stderr"].as_f64().is_some_and(|s| s > 0.0), "{crossing}");
+    for k in 0..2 {
+        assert_eq!(a["claims"][0]["checks"][k]["values"], b["claims"][0]["checks"][k]["values"]);
+        assert_eq!(a["claims"][0]["checks"][k]["runs"][0]["digest"], b["claims"][0]["checks"][k]["runs"][0]["digest"]);
+    }
+    // The two checks share their three runs.
+    assert_eq!(a["claims"][0]["checks"][0]["runs"][2]["run"], a["claims"][0]["checks"][1]["runs"][2]["run"]);
+    for f in ["audit.md", "audit.json"] {
+        assert!(out1.join(f).is_file(), "{f} not written");
+    }
+    let md = std::fs::read_to_string(out1.join("audit.md")).unwrap();
+    assert!(md.contains("| 6 | [rough]") && md.contains("not implemented"), "{md}");
+    for f in claims[0]["figures"].as_array().unwrap() {
+        assert!(out1.join(f.as_str().unwrap()).is_file(), "figure {f} missing");
+    }
+    // --only selects by id or number.
+    let o = granular(&["audit", "--json", "--claims", dir.to_str().unwrap(), "--out", out1.to_str().unwrap(), "--only", "6"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["claims"].as_array().unwrap().len(), 1);
+    assert_eq!(v["claims"][0]["id"], "rough");
+}
+
+#[test]
+fn plot_writes_the_paper_figures() {
+    let dir = claims_dir("plot", &[]);
+    let out = dir.join("figs");
+    let o = granular(&["plot", dir.join("scenes/scene.toml").to_str().unwrap(), "--sweep", "collision.alpha=0.6,0.9", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["pcx-log.svg", "pcx-linear.svg"] {
+        let text = std::fs::read_to_string(out.join(f)).unwrap();
+        assert!(text.contains("collision.alpha = 0.6") && text.contains("Gaussian") && text.contains("stretched"), "{f}");
+    }
+    let o = granular(&["plot", "--claim", "nope", "--claims", dir.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+/// Bad claim files: status 2, one line naming the file and the key, no output.
+#[test]
+fn bad_claim_files_exit_2_with_a_clear_message() {
+    let replace = |from: &str, to: &str| {
+        assert!(CLAIM.contains(from), "{from}");
+        CLAIM.replacen(from, to, 1)
+    };
+    let cases: Vec<(String, &str, &str)> = vec![
+        (replace("claim = 1", "claim = = 1"), "bad.toml: line", "TOML syntax"),
+        (replace("claim = 1", "claim = 1\ncolour = 3"), "bad.toml", "colour"),
+        (replace("kind = \"observable\"", "kind = \"median\""), "bad.toml: check[0].measure", "median"),
+        (replace("criterion = { below = 1.0 }", "criterion = { below = 1.0, above = 0.0 }"), "check[0].criterion", "exactly one"),
+        (replace("criterion = { below = 1.0 }", "criterion = { below = 1.0, k = -1 }"), "check[0].criterion.k", "positive"),
+        (replace("criterion = { inside = [0.0, 1.0], k = 2 }", "criterion = { inside = [1.0, 0.0] }"), "check[1].criterion.inside", "lo < hi"),
+        (replace("name = \"kurtosis\"", "name = \"power_law_exponent\""), "check[0].measure", "not an observable"),
+        (replace("scene = \"scenes/scene.toml\"", "scene = \"missing.toml\""), "check[0].scene", "cannot read the scene file"),
+        (replace("id = \"small\"", "id = \"Small Claim\""), "bad.toml: id", "lower-case"),
+        (replace("quick = []", "quick = [\"forcing.strength=-1\"]"), "forcing.strength", "bad.toml"),
+        (replace("values = [0.6, 0.8, 0.9] }\nmeasure = { kind = \"crossing\"", "values = [0.6, 0.8] }\nmeasure = { kind = \"crossing\""), "check[1].sweep", "at least 3"),
+        (replace("values = [0.6, 0.8, 0.9]", "values = [0.6, nan, 0.9]"), "check[0].sweep.values", "finite"),
+        (replace("values = [0.6, 0.8, 0.9]", "values = [0.6, 0.6, 0.9]"), "check[0].sweep.values", "distinct"),
+        (replace("what = \"kurtosis below 1\"", "what = \"kurtosis below 1\"\nwhy2 = 1"), "check[0]", "why2"),
+        (replace("values = [0.6, 0.8, 0.9]", "values = []"), "check[0].sweep.values", "at least one"),
+        (
+            replace("measure = { kind = \"observable\", name = \"kurtosis\" }", "measure = { kind = \"difference\", of = { kind = \"observable\", name = \"kurtosis\" }, reference = 0.7 }"),
+            "check[0].measure.reference",
+            "not one of the sweep values",
+        ),
+        (
+            replace("measure = { kind = \"observable\", name = \"kurtosis\" }", "measure = { kind = \"difference\", of = { kind = \"observable\", name = \"kurtosis\" } }"),
+            "check[0].measure.reference",
+            "baseline",
+        ),
+        (replace("measure = { kind = \"observable\", name = \"kurtosis\" }", "measure = { kind = \"hill\", threshold = 3.0 }"), "check[0].measure", "random rules"),
+    ];
+    for (text, key, message) in &cases {
+        let dir = claims_dir("bad", &[("bad.toml", text)]);
+        let out = dir.join("out");
+        let o = granular(&["audit", "--claims", dir.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        println!("{}", err.trim());
+        assert_eq!(o.status.code(), Some(2), "{key}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(err.contains(key) && err.contains(message), "expected `{key}` and `{message}` in: {err}");
+        assert!(!err.contains("panicked"));
+        assert!(!out.exists(), "output written for a bad claim file");
+    }
+    // Directory-level errors: duplicate ids, no claim files, unknown --only.
+    let dir = claims_dir("dup", &[("a.toml", CLAIM), ("b.toml", CLAIM)]);
+    let o = granular(&["audit", "--claims", dir.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(2) && err.contains("b.toml: id") && err.contains("a.toml"), "{err}");
+    let empty = scratch("empty");
+    let o = granular(&["audit", "--claims", empty.to_str().unwrap()]);
+    assert!(o.status.code() == Some(2) && String::from_utf8_lossy(&o.stderr).contains("no claim files"));
+    let o = granular(&["audit", "--claims", "/nonexistent/claims"]);
+    assert!(o.status.code() == Some(2) && String::from_utf8_lossy(&o.stderr).contains("cannot read the claims directory"));
+    let dir = claims_dir("only", &[("a.toml", CLAIM)]);
+    let o = granular(&["audit", "--claims", dir.to_str().unwrap(), "--only", "nope", "--out", dir.join("out").to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(2) && err.contains("--only: nope") && err.contains("small"), "{err}");
+    assert!(!dir.join("out").exists());
+}
