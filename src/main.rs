@@ -318,7 +318,9 @@ fn execute(command: Command) -> Result<(), InputError> {
             for ((label, _), r) in scenes.iter().zip(reports) {
                 labelled.push((label.clone(), r?));
             }
-            let title = scenes[0].1.name.clone();
+            // The file and its overrides (the scene's own name may state a value the sweep changes).
+            let stem = path.file_stem().map(|x| x.to_string_lossy().into_owned()).unwrap_or_default();
+            let title = if set.is_empty() { stem } else { format!("{stem} ({})", set.join(", ")) };
             let hist = |name: &str| -> Vec<(String, &granular::observe::Histogram)> {
                 labelled.iter().filter_map(|(l, r)| r.histograms.get(name).map(|h| (l.clone(), h))).collect()
             };

@@ -243,3 +243,54 @@ fn bad_claim_files_exit_2_with_a_clear_message() {
     assert!(o.status.code() == Some(2) && err.contains("--only: nope") && err.contains("small"), "{err}");
     assert!(!dir.join("out").exists());
 }
+
+/// A failed control leaves the claim inconclusive (never contradicted); a fit that
+/// does not reach its range cannot decide.
+#[test]
+fn controls_and_caveats_keep_verdicts_honest() {
+    let claim = r#"
+id = "controlled"
+claim = 1
+statement = "a test claim"
+source = "tests/audit.rs"
+
+[[check]]
+control = true
+what = "a control that cannot pass"
+scene = "scenes/scene.toml"
+measure = { kind = "observable", name = "kurtosis" }
+criterion = { above = 10.0 }
+why = "test"
+quick = []
+full = []
+
+[[check]]
+what = "kurtosis below 10"
+scene = "scenes/scene.toml"
+measure = { kind = "observable", name = "kurtosis" }
+criterion = { below = 10.0 }
+why = "test"
+quick = []
+full = []
+
+[[check]]
+what = "an exponent over a range no run reaches"
+scene = "scenes/scene.toml"
+measure = { kind = "exponent", range = [1e-12, 0.5] }
+criterion = { inside = [1.0, 3.0] }
+why = "test"
+quick = []
+full = []
+"#;
+    let dir = claims_dir("control", &[("c.toml", claim)]);
+    let o = granular(&["audit", "--json", "--claims", dir.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let c = &v["claims"][0];
+    assert_eq!(c["checks"][0]["verdict"], "contradicted");
+    assert_eq!(c["checks"][1]["verdict"], "supported");
+    assert_eq!(c["checks"][2]["verdict"], "inconclusive");
+    assert!(c["checks"][2]["values"][0]["caveat"].as_str().unwrap().contains("precise only down to"), "{c}");
+    assert_eq!(c["verdict"], "inconclusive", "a failed control must leave the claim open");
+    assert!(c["deciding"].as_str().unwrap().starts_with("check 1"), "the failed control is shown: {c}");
+}
