@@ -7,17 +7,12 @@
 use granular::audit::claim::{load_dir, Plan};
 use granular::verification::Budget;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn granular(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_granular")).args(args).output().expect("binary runs")
-}
+mod common;
+use common::granular;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("granular-audit-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch("audit", name)
 }
 
 const SCENE: &str = r#"

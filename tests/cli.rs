@@ -3,17 +3,12 @@
 //! on stderr naming the file and the key, no panic, no output file).
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn granular(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_granular")).args(args).output().expect("binary runs")
-}
+mod common;
+use common::granular;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("granular-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch("cli", name)
 }
 
 const SMALL: &str = r#"

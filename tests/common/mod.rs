@@ -1,5 +1,5 @@
-//! Shared by the verification tests: scenes built from parameters, and the one
-//! way a statistical check is stated, printed and asserted.
+//! Shared by the tests: scenes built from parameters, the one way a statistical
+//! check is stated, printed and asserted, and the command line as a user runs it.
 #![allow(dead_code)]
 
 use granular::{run, Report, Scene};
@@ -22,4 +22,17 @@ pub fn check(name: &str, measured: f64, stderr: f64, expected: f64, k: f64, allo
         (measured - expected).abs() / stderr.max(f64::MIN_POSITIVE),
     );
     assert!(pass, "{name}: |{measured} − {expected}| > {tolerance}");
+}
+
+/// Runs the `granular` binary with `args`.
+pub fn granular(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_granular")).args(args).output().expect("binary runs")
+}
+
+/// A fresh, empty scratch directory for one test of one test file.
+pub fn scratch(file: &str, name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("granular-{file}-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
 }
