@@ -164,7 +164,7 @@ pub fn load(file: &Path, budget: Budget) -> Result<Claim, InputError> {
         let key = |k: &str| format!("check[{i}].{k}");
         check.criterion.validate().map_err(|(k, m)| bad(&key(if k.is_empty() { "criterion".into() } else { format!("criterion.{k}") }.as_str()), m))?;
         let values: &[f64] = check.sweep.as_ref().map_or(&[], |s| &s.values);
-        check.measure.validate_with(values.len(), values, check.baseline.is_some()).map_err(|(k, m)| bad(&key(k), m))?;
+        check.measure.validate(values, check.baseline.is_some()).map_err(|(k, m)| bad(&key(k), m))?;
         if let Some(s) = &check.sweep {
             if s.values.is_empty() {
                 return Err(bad(&key("sweep.values"), "a sweep needs at least one value".into()));

@@ -63,15 +63,10 @@ pub enum FitKind {
 }
 
 impl Measure {
-    /// Checks the parameters; `points` is the number of sweep values (0 without a
-    /// sweep). Errors are (key, message).
-    pub fn validate(&self, points: usize) -> Result<(), (&'static str, String)> {
-        self.validate_with(points, &[], false)
-    }
-
-    /// As [`validate`](Self::validate), knowing the sweep values and whether the
-    /// check has a baseline run.
-    pub fn validate_with(&self, points: usize, values: &[f64], baseline: bool) -> Result<(), (&'static str, String)> {
+    /// Checks the parameters against the check's sweep values (none without a
+    /// sweep) and whether it has a baseline run. Errors are (key, message).
+    pub fn validate(&self, values: &[f64], baseline: bool) -> Result<(), (&'static str, String)> {
+        let points = values.len();
         if baseline && !matches!(self, Measure::Difference { reference: None, .. }) {
             return Err(("baseline", "a baseline run is used only by a difference without `reference`".into()));
         }
@@ -109,7 +104,7 @@ impl Measure {
                 if !of.per_run() {
                     return Err(("measure.of", "the difference is taken of a per-run measure (observable, deviation, exponent, hill, central-excess)".into()));
                 }
-                of.validate(0).map_err(|(_, m)| ("measure.of", m))?;
+                of.validate(&[], false).map_err(|(_, m)| ("measure.of", m))?;
                 match reference {
                     Some(r) if !values.contains(r) => Err(("measure.reference", format!("{r} is not one of the sweep values {values:?}"))),
                     Some(_) => need(2, "a difference against a sweep value"),

@@ -97,9 +97,9 @@ pub struct RunSummary {
     pub warnings: Vec<String>,
 }
 
-/// The reports of every distinct scene, in the order first requested.
+/// The report (or the reason the run failed) of every distinct scene, in the
+/// order first requested.
 pub struct Runs {
-    pub scenes: Vec<Scene>,
     pub reports: Vec<Result<Report, String>>,
 }
 
@@ -149,7 +149,7 @@ pub fn run(claims: &[Claim], budget: Budget, claims_dir: &str, progress: crate::
     let (scenes, index) = distinct_scenes(claims);
     let reports: Vec<Result<Report, String>> =
         scenes.par_iter().map(|s| crate::run::try_run(s, progress).map_err(|e: InputError| e.to_string())).collect();
-    let runs = Runs { scenes, reports };
+    let runs = Runs { reports };
     let results = claims.iter().zip(&index).map(|(c, ids)| decide(c, ids, &runs)).collect();
     let audit = Audit {
         budget,
@@ -178,10 +178,12 @@ fn decide(claim: &Claim, ids: &[Vec<usize>], runs: &Runs) -> ClaimResult {
             values: Vec::new(),
             runs: Vec::new(),
         };
-        let Plan::Runs(points) = plan else {
-            let Plan::NotImplemented(model) = plan else { unreachable!() };
-            checks.push(CheckResult { missing_model: Some(model.clone()), ..base });
-            continue;
+        let points = match plan {
+            Plan::Runs(points) => points,
+            Plan::NotImplemented(model) => {
+                checks.push(CheckResult { missing_model: Some(model.clone()), ..base });
+                continue;
+            }
         };
         let inputs: Vec<(String, Option<f64>, Option<&Report>)> =
             points.iter().zip(ids).map(|(p, &id)| (p.label.clone(), p.value, runs.report(id))).collect();
