@@ -28,7 +28,7 @@ where
     let mut group = c.benchmark_group(name);
     group.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(3));
     for n in SIZES {
-        let config = EngineConfig { particles: n, density: 1.0, initial_temperature, rescale_band: granular::engine::RESCALE_BAND };
+        let config = EngineConfig { particles: n, density: 1.0, initial_temperature, rescale_band: granular::engine::RESCALE_BAND, initial_spin_variance: 0.0 };
         let mut prepared = Engine::<R, F, D>::new(rule.clone(), forcing.clone(), config, replica_stream(1, 0));
         for _ in 0..4 {
             let target = prepared.counters().collisions + n as u64 / 2;
@@ -56,7 +56,7 @@ where
 fn engines(c: &mut Criterion) {
     let alpha = 0.5;
     let rule = Constant { alpha };
-    let noise = WhiteNoise { strength: 1.0 };
+    let noise = WhiteNoise::translational(1.0);
     // The thermostat starts at its first-Sonine stationary temperature: the
     // benchmark measures the stationary loop.
     let t_st = |d| granular::theory::stationary_temperature(1.0, alpha, d, 1.0, granular::theory::a2_heated(alpha, d));
@@ -116,9 +116,9 @@ impl Minimal {
                 continue;
             }
             let k = 0.5 * (1.0 + alpha) * gn;
-            for c in 0..2 {
-                self.v[i][c] -= k * s[c];
-                self.v[j][c] += k * s[c];
+            for (c, sc) in s.iter().enumerate() {
+                self.v[i][c] -= k * sc;
+                self.v[j][c] += k * sc;
             }
             self.collisions += 1;
         }

@@ -7,6 +7,7 @@
 //! - *particles*: N/2^(k) particles at fixed S — the finite-N bias, fitted as
 //!   value = v∞ + b/N (weighted), gives the N → ∞ extrapolation v∞ with its error
 //!   and the size of the bias b/N at the scene's N.
+//!
 //! The deviation from theory is printed for every rung where the scene has a
 //! prediction for the observable.
 

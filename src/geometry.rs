@@ -17,6 +17,10 @@ pub trait Geometry {
     fn spin_components(spin: &Self::Spin) -> &[f64];
     /// The spin from its components (inverse of `spin_components`).
     fn spin_from_components(c: &[f64]) -> Self::Spin;
+    /// The spin's components, to be changed in place (lazy rotational noise, rescaling).
+    fn spin_components_mut(spin: &mut Self::Spin) -> &mut [f64];
+    /// All spins as one flat slice of components, particle-major (for observables).
+    fn flatten_spins(spins: &[Self::Spin]) -> &[f64];
 }
 
 impl Geometry for Dim<1> {
@@ -26,6 +30,12 @@ impl Geometry for Dim<1> {
         &[]
     }
     fn spin_from_components(_: &[f64]) {}
+    fn spin_components_mut(_: &mut ()) -> &mut [f64] {
+        &mut []
+    }
+    fn flatten_spins(_: &[()]) -> &[f64] {
+        &[]
+    }
 }
 impl Geometry for Dim<2> {
     const BETA: f64 = 2.0;
@@ -36,6 +46,12 @@ impl Geometry for Dim<2> {
     fn spin_from_components(c: &[f64]) -> f64 {
         c[0]
     }
+    fn spin_components_mut(spin: &mut f64) -> &mut [f64] {
+        std::slice::from_mut(spin)
+    }
+    fn flatten_spins(spins: &[f64]) -> &[f64] {
+        spins
+    }
 }
 impl Geometry for Dim<3> {
     const BETA: f64 = std::f64::consts::PI;
@@ -45,6 +61,92 @@ impl Geometry for Dim<3> {
     }
     fn spin_from_components(c: &[f64]) -> [f64; 3] {
         [c[0], c[1], c[2]]
+    }
+    fn spin_components_mut(spin: &mut [f64; 3]) -> &mut [f64] {
+        spin
+    }
+    fn flatten_spins(spins: &[[f64; 3]]) -> &[f64] {
+        spins.as_flattened()
+    }
+}
+
+/// The vector algebra of spinning particles (PHYSICS.md §4), with reduced spins
+/// w = aω in velocity units: in 2D the spin is the z component of a vector normal
+/// to the plane, in 3D a vector. d = 1 has no rotation (validation rejects rough
+/// rules there); its implementation only keeps the engine generic.
+pub trait Rotation<const D: usize>: Geometry {
+    /// Rotational degrees of freedom per particle, d_rot: 1 for discs, 3 for spheres.
+    const SPIN_DIMENSION: usize;
+    /// Tangential relative velocity at the contact point, g_t = g_c − (g_c·σ̂)σ̂ with
+    /// g_c = g + (w_i + w_j) × σ̂, given g·σ̂ = `g_normal`.
+    fn contact_tangential(g: &[f64; D], w_sum: &Self::Spin, sigma: &[f64; D], g_normal: f64) -> [f64; D];
+    /// σ̂ × t, a spin (its z component in 2D).
+    fn cross_to_spin(sigma: &[f64; D], t: &[f64; D]) -> Self::Spin;
+    /// w_i + w_j.
+    fn spin_sum(a: &Self::Spin, b: &Self::Spin) -> Self::Spin;
+    /// w += k·dw.
+    fn add_scaled(w: &mut Self::Spin, k: f64, dw: &Self::Spin);
+}
+
+impl Rotation<1> for Dim<1> {
+    const SPIN_DIMENSION: usize = 0;
+    #[inline(always)]
+    fn contact_tangential(_: &[f64; 1], _: &(), _: &[f64; 1], _: f64) -> [f64; 1] {
+        [0.0]
+    }
+    #[inline(always)]
+    fn cross_to_spin(_: &[f64; 1], _: &[f64; 1]) {}
+    #[inline(always)]
+    fn spin_sum(_: &(), _: &()) {}
+    #[inline(always)]
+    fn add_scaled(_: &mut (), _: f64, _: &()) {}
+}
+
+impl Rotation<2> for Dim<2> {
+    const SPIN_DIMENSION: usize = 1;
+    /// W ẑ × σ̂ = W(−σ_y, σ_x) is already tangential.
+    #[inline(always)]
+    fn contact_tangential(g: &[f64; 2], w_sum: &f64, sigma: &[f64; 2], g_normal: f64) -> [f64; 2] {
+        [g[0] - g_normal * sigma[0] - w_sum * sigma[1], g[1] - g_normal * sigma[1] + w_sum * sigma[0]]
+    }
+    #[inline(always)]
+    fn cross_to_spin(sigma: &[f64; 2], t: &[f64; 2]) -> f64 {
+        sigma[0] * t[1] - sigma[1] * t[0]
+    }
+    #[inline(always)]
+    fn spin_sum(a: &f64, b: &f64) -> f64 {
+        a + b
+    }
+    #[inline(always)]
+    fn add_scaled(w: &mut f64, k: f64, dw: &f64) {
+        *w += k * dw;
+    }
+}
+
+impl Rotation<3> for Dim<3> {
+    const SPIN_DIMENSION: usize = 3;
+    /// W × σ̂ is perpendicular to σ̂, so only g needs its normal part removed.
+    #[inline(always)]
+    fn contact_tangential(g: &[f64; 3], w: &[f64; 3], s: &[f64; 3], g_normal: f64) -> [f64; 3] {
+        [
+            g[0] - g_normal * s[0] + (w[1] * s[2] - w[2] * s[1]),
+            g[1] - g_normal * s[1] + (w[2] * s[0] - w[0] * s[2]),
+            g[2] - g_normal * s[2] + (w[0] * s[1] - w[1] * s[0]),
+        ]
+    }
+    #[inline(always)]
+    fn cross_to_spin(s: &[f64; 3], t: &[f64; 3]) -> [f64; 3] {
+        [s[1] * t[2] - s[2] * t[1], s[2] * t[0] - s[0] * t[2], s[0] * t[1] - s[1] * t[0]]
+    }
+    #[inline(always)]
+    fn spin_sum(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+        [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+    }
+    #[inline(always)]
+    fn add_scaled(w: &mut [f64; 3], k: f64, dw: &[f64; 3]) {
+        for c in 0..3 {
+            w[c] += k * dw[c];
+        }
     }
 }
 
@@ -103,6 +205,12 @@ impl ImpactSampler<3> for Dim<3> {
         ];
         (sigma, g_norm * c)
     }
+}
+
+/// a − b (the relative velocity g = v_i − v_j of a pair).
+#[inline(always)]
+pub fn difference<const D: usize>(a: &[f64; D], b: &[f64; D]) -> [f64; D] {
+    std::array::from_fn(|k| a[k] - b[k])
 }
 
 /// Dot product.

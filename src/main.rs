@@ -52,9 +52,10 @@ enum Command {
     },
     /// Run the high-precision verification and write its report with figures.
     Report {
-        /// Which report: `thermostat` (a2(α), crossings, balance, Haff, convergence) or
-        /// `rrc` (random restitution: tails, shape against R, R*).
-        #[arg(value_parser = ["thermostat", "rrc"])]
+        /// Which report: `thermostat` (a2(α), crossings, balance, Haff, convergence),
+        /// `rrc` (random restitution: tails, shape against R, R*) or `rough` (rough
+        /// particles: T_rot/T_tr, a2 and kurtosis over (α_n, α_t), 2D and 3D).
+        #[arg(value_parser = ["thermostat", "rrc", "rough"])]
         which: String,
         /// quick (about a minute) or full (the committed report).
         #[arg(long, default_value = "quick", value_parser = ["quick", "full"])]
@@ -215,13 +216,13 @@ fn execute(command: Command) -> Result<(), InputError> {
             Ok(())
         }
         Command::Report { which, budget, out } => {
-            use granular::verification::{rrc, thermostat};
+            use granular::verification::{rough, rrc, thermostat};
             let budget = budget_of(&budget);
             let progress = |step: &str| eprintln!("{step}");
-            let written = if which == "rrc" {
-                rrc::write_report(budget, &out, &progress).map(|_| "rrc.md")
-            } else {
-                thermostat::write_report(budget, &out, &progress).map(|_| "thermostat.md")
+            let written = match which.as_str() {
+                "rrc" => rrc::write_report(budget, &out, &progress).map(|_| "rrc.md"),
+                "rough" => rough::write_report(budget, &out, &progress).map(|_| "rough.md"),
+                _ => thermostat::write_report(budget, &out, &progress).map(|_| "thermostat.md"),
             };
             let file = written.map_err(|e| InputError::new("report", "", e))?;
             println!("wrote {}", out.join(file).display());

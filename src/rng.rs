@@ -24,6 +24,16 @@ pub fn replica_stream(seed: u64, replica: u64) -> Stream {
     rng
 }
 
+/// A second stream of the same replica, for draws that must not shift the main
+/// stream: the initial spins of rough particles, so that a rough run at α_t = −1
+/// draws exactly what the smooth run draws. Its ChaCha stream number has the top
+/// bit set, which no replica index (< 2⁶³) reaches.
+pub fn auxiliary_stream(main: &Stream) -> Stream {
+    let mut rng = ChaCha8Rng::from_seed(main.get_seed());
+    rng.set_stream(main.get_stream() | (1 << 63));
+    rng
+}
+
 const TWO_POW_M53: f64 = 1.0 / (1u64 << 53) as f64;
 const TWO_POW_M52: f64 = 1.0 / (1u64 << 52) as f64;
 
@@ -105,7 +115,7 @@ pub fn gamma(rng: &mut Stream, shape: f64) -> f64 {
 // NORMAL_X, NORMAL_F, EXP_X, EXP_F: layer tables computed by build.rs with `libm`.
 include!(concat!(env!("OUT_DIR"), "/ziggurat_tables.rs"));
 
-const NORMAL_R: f64 = 3.654_152_885_361_008_8;
+const NORMAL_R: f64 = 3.654_152_885_361_009;
 const EXP_R: f64 = 7.697_117_470_131_05;
 
 /// One draw of a 256-layer ziggurat for a monotone decreasing density f on [0, ∞)

@@ -2,11 +2,11 @@
 //! scene (`run`), the replica loop, and the merge of replicas in replica order.
 
 use crate::collision::correlated::{Tail, VelocityScale};
-use crate::collision::{CollisionRule, Constant, Correlated, RandomRestitution};
+use crate::collision::{CollisionRule, Constant, Correlated, RandomRestitution, Rough, Walton};
 use crate::engine::{Counters, Engine, EngineConfig};
 use crate::error::InputError;
 use crate::forcing::{Forcing, FreeCooling, WhiteNoise};
-use crate::geometry::{Dim, Geometry, ImpactSampler};
+use crate::geometry::{Dim, Geometry, ImpactSampler, Rotation};
 use crate::observe::{self, HistogramSpec, Recorder};
 use crate::report::{Diagnostics, Report};
 use crate::rng::replica_stream;
@@ -45,8 +45,9 @@ pub fn try_run(scene: &Scene, progress: Progress<'_>) -> Result<Report, InputErr
 /// The dispatch on the rule for one dimension (then on the forcing, below).
 fn run_in_dimension<const D: usize>(scene: &Scene, progress: Progress<'_>) -> Result<Report, InputError>
 where
-    Dim<D>: Geometry + ImpactSampler<D>,
+    Dim<D>: Geometry + ImpactSampler<D> + Rotation<D>,
 {
+    let q = scene.collision.inertia(D);
     match &scene.collision {
         CollisionSpec::Constant { alpha } => with_forcing::<_, D>(scene, Constant { alpha: *alpha }, progress),
         CollisionSpec::Random { mu } => {
@@ -70,6 +71,12 @@ where
             };
             with_forcing::<_, D>(scene, rule, progress)
         }
+        CollisionSpec::Rough { alpha_n, alpha_t, .. } => {
+            with_forcing::<_, D>(scene, Rough { alpha_n: *alpha_n, alpha_t: *alpha_t, q }, progress)
+        }
+        CollisionSpec::Walton { alpha_n, beta0, friction, .. } => {
+            with_forcing::<_, D>(scene, Walton { alpha_n: *alpha_n, beta0: *beta0, friction: *friction, q }, progress)
+        }
     }
 }
 
@@ -77,12 +84,18 @@ where
 fn with_forcing<R, const D: usize>(scene: &Scene, rule: R, progress: Progress<'_>) -> Result<Report, InputError>
 where
     R: CollisionRule<D>,
-    Dim<D>: Geometry + ImpactSampler<D>,
+    Dim<D>: Geometry + ImpactSampler<D> + Rotation<D>,
 {
     match &scene.forcing {
         ForcingSpec::None {} => run_model::<_, _, D>(scene, rule, FreeCooling, progress),
-        ForcingSpec::WhiteNoise { strength } => run_model::<_, _, D>(scene, rule, WhiteNoise { strength: *strength }, progress),
+        ForcingSpec::WhiteNoise { .. } => run_model::<_, _, D>(scene, rule, white_noise(scene), progress),
     }
+}
+
+/// The scene's white noise (D and D_rot; zero where it does not act).
+fn white_noise(scene: &Scene) -> WhiteNoise {
+    let (strength, rotational_strength) = scene.forcing.white_noise().expect("a white-noise scene");
+    WhiteNoise { strength, rotational_strength }
 }
 
 /// What one replica hands back.
@@ -97,7 +110,7 @@ fn run_model<R, F, const D: usize>(scene: &Scene, rule: R, forcing: F, progress:
 where
     R: CollisionRule<D>,
     F: Forcing,
-    Dim<D>: Geometry + ImpactSampler<D>,
+    Dim<D>: Geometry + ImpactSampler<D> + Rotation<D>,
 {
     let start = Instant::now();
     let config = EngineConfig {
@@ -105,6 +118,11 @@ where
         density: scene.density,
         initial_temperature: initial_temperature(scene),
         rescale_band: scene.sampling.rescale_band,
+        initial_spin_variance: if R::HAS_SPIN {
+            scene.initial_rotational_temperature.unwrap_or_else(|| initial_temperature(scene)) / rule.inertia()
+        } else {
+            0.0
+        },
     };
     let results: Vec<Result<ReplicaResult, InputError>> = (0..scene.replicas)
         .into_par_iter()
@@ -131,7 +149,7 @@ fn run_replica<R, F, const D: usize>(scene: &Scene, mut engine: Engine<R, F, D>,
 where
     R: CollisionRule<D>,
     F: Forcing,
-    Dim<D>: Geometry + ImpactSampler<D>,
+    Dim<D>: Geometry + ImpactSampler<D> + Rotation<D>,
 {
     let n = scene.particles;
     let chunk = (n as u64 / 2).max(1);
@@ -139,6 +157,9 @@ where
     let mut recorder = Recorder::new(D, n, histogram);
     if R::LOGS_RESTITUTION {
         recorder = recorder.with_tails();
+    }
+    if R::HAS_SPIN {
+        recorder = recorder.with_spins(<Dim<D> as Rotation<D>>::SPIN_DIMENSION, engine.rule().inertia());
     }
     for k in 0..=scene.sampling.samples {
         let target = scene.snapshot_target(k);
@@ -167,17 +188,21 @@ pub fn initial_temperature(scene: &Scene) -> f64 {
     if let Some(t) = scene.initial_temperature {
         return t;
     }
-    match (&scene.collision, &scene.forcing) {
-        (CollisionSpec::Constant { alpha }, ForcingSpec::WhiteNoise { strength }) if *alpha < 1.0 => {
+    match (&scene.collision, scene.forcing.white_noise()) {
+        (CollisionSpec::Constant { alpha }, Some((strength, _))) if *alpha < 1.0 => {
             let a2 = theory::a2_heated(*alpha, scene.dimension);
-            theory::stationary_temperature(*strength, *alpha, scene.dimension, scene.density, a2)
+            theory::stationary_temperature(strength, *alpha, scene.dimension, scene.density, a2)
+        }
+        (CollisionSpec::Rough { alpha_n, alpha_t, .. }, Some((strength, 0.0))) => {
+            let m = theory::RoughMaxwellian::new(scene.dimension, *alpha_n, *alpha_t, scene.collision.inertia(scene.dimension));
+            m.stationary_temperature(strength, scene.density).unwrap_or(1.0)
         }
         _ => 1.0,
     }
 }
 
 /// Whether the scene's rule draws random restitution coefficients (heavy tails).
-fn random_rule(scene: &Scene) -> bool {
+pub fn random_rule(scene: &Scene) -> bool {
     matches!(scene.collision, CollisionSpec::Random { .. } | CollisionSpec::Correlated { .. })
 }
 
@@ -185,7 +210,15 @@ fn random_rule(scene: &Scene) -> bool {
 /// the one list `summarise` fills.
 pub fn observable_names(scene: &Scene) -> Vec<&'static str> {
     let mut names = vec!["a2", "kurtosis"];
+    let spin = scene.collision.has_spin();
+    if spin {
+        names.extend(["temperature_translational", "temperature_rotational", "temperature_ratio", "a2_rotational", "a11"]);
+    }
+    if matches!(scene.collision, CollisionSpec::Walton { .. }) {
+        names.push("sliding_fraction");
+    }
     match &scene.forcing {
+        ForcingSpec::WhiteNoise { .. } if spin => names.extend(["injection_rate", "dissipation_rate"]),
         ForcingSpec::WhiteNoise { .. } => names.extend(["temperature", "injection_rate", "dissipation_rate"]),
         ForcingSpec::None {} => {
             names.push("energy_drift_rate");
@@ -197,7 +230,7 @@ pub fn observable_names(scene: &Scene) -> Vec<&'static str> {
     match scene.collision {
         CollisionSpec::Random { .. } => names.extend(["power_law_exponent", "stretched_exponent"]),
         CollisionSpec::Correlated { .. } => names.extend(["alpha_tail_exponent", "stretched_exponent"]),
-        CollisionSpec::Constant { .. } => {}
+        CollisionSpec::Constant { .. } | CollisionSpec::Rough { .. } | CollisionSpec::Walton { .. } => {}
     }
     names
 }
@@ -207,7 +240,7 @@ pub fn predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> {
     let d = scene.dimension;
     let mut out = Vec::new();
     match (&scene.collision, &scene.forcing) {
-        (CollisionSpec::Constant { alpha }, ForcingSpec::WhiteNoise { strength }) => {
+        (CollisionSpec::Constant { alpha }, ForcingSpec::WhiteNoise { strength: Some(strength), .. }) => {
             let a2 = theory::a2_heated(*alpha, d);
             out.push(("a2", a2, "first Sonine, white-noise steady state (van Noije & Ernst 1998)"));
             out.push(("kurtosis", 3.0 * a2, "3·a2 (isotropic)"));
@@ -250,7 +283,7 @@ pub fn predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> {
             if let Ok(mu) = mu.build("scene", &scene.base_dir) {
                 if d == 1 {
                     let f = |s: f64| mu.expectation(|a| libm::pow((1.0 - a).abs() / 2.0, s - 2.0) + libm::pow((1.0 + a) / 2.0, s - 2.0));
-                    if let Some(root) = theory::tail_balance_roots(f).into_iter().filter(|r| *r > 3.0 + 1e-6).last() {
+                    if let Some(root) = theory::tail_balance_roots(f).into_iter().rfind(|r| *r > 3.0 + 1e-6) {
                         out.push(("power_law_exponent", root, "larger root of F(s) = 1 (fast-particle balance, PHYSICS.md §6)"));
                     }
                 }
@@ -259,12 +292,26 @@ pub fn predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> {
         (CollisionSpec::Correlated { .. }, _) => {
             out.push(("alpha_tail_exponent", 3.0, "μ(α) ~ α^(−3): collision-weighted g̃ density ∝ g̃ near 0 (PHYSICS.md §6)"));
         }
+        (CollisionSpec::Rough { alpha_n, alpha_t, .. }, forcing) => {
+            let m = theory::RoughMaxwellian::new(d, *alpha_n, *alpha_t, scene.collision.inertia(d));
+            let ratio = match forcing.white_noise() {
+                Some((_, 0.0)) => m.ratio_translational_noise().map(|r| (r, "T_rot/T_tr = q(1+α_t)/(1+2q−α_t): Maxwellian balance of spins (PHYSICS.md §6)")),
+                None => m.ratio_free_cooling().map(|r| (r, "T_rot/T_tr of the homogeneous cooling state, Maxwellian (PHYSICS.md §6)")),
+                _ => None,
+            };
+            if let Some((r, source)) = ratio {
+                out.push(("temperature_ratio", r, source));
+            }
+        }
+        (CollisionSpec::Walton { .. }, _) | (CollisionSpec::Constant { .. }, ForcingSpec::WhiteNoise { strength: None, .. }) => {}
     }
-    if let ForcingSpec::WhiteNoise { strength } = scene.forcing {
+    if let Some((strength, rotational)) = scene.forcing.white_noise() {
+        let q = scene.collision.inertia(d);
+        let spin_dimension = if d == 2 { 1.0 } else { 3.0 };
         out.push((
             "dissipation_rate",
-            d as f64 * strength * (1.0 - 1.0 / scene.particles as f64),
-            "= injection d·D(1 − 1/N) in the centre-of-mass frame (exact)",
+            d as f64 * strength * (1.0 - 1.0 / scene.particles as f64) + q * spin_dimension * rotational,
+            "= injection d·D(1 − 1/N) in the centre-of-mass frame, + q·d_rot·D_rot on spins (exact)",
         ));
     }
     out
@@ -275,10 +322,15 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
         results.into_iter().map(|r| (r.recorder, (r.counters, r.digest, r.bytes_per_particle))).unzip();
     // The slowest observable sets the least autocorrelation window of all: the
     // temperature in a steady state, the shape (a2) in a scale-free run.
-    let window = match &scene.forcing {
+    let spin = scene.collision.has_spin();
+    let mut window = match &scene.forcing {
         ForcingSpec::WhiteNoise { .. } => observe::temperature(&recorders, 0).window,
         ForcingSpec::None {} => observe::a2(&recorders, 0).window,
     };
+    if spin {
+        // Spins may relax far more slowly than the translations (α_t near −1).
+        window = window.max(observe::temperature_ratio(&recorders, 0).window);
+    }
     let c_x = observe::c_x_histogram(&recorders, window);
     let (velocity_hill, alpha_hill) = if random_rule(scene) {
         (observe::tails::velocity_hill(&recorders, window), observe::tails::alpha_hill(&recorders, window))
@@ -293,11 +345,15 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
         let e = match name {
             "a2" => Some(observe::a2(&recorders, window)),
             "kurtosis" => Some(observe::kurtosis(&recorders, window)),
-            "temperature" => Some(observe::temperature(&recorders, window)),
-            "injection_rate" => match scene.forcing {
-                ForcingSpec::WhiteNoise { strength } => Some(observe::Estimate::exact(WhiteNoise { strength }.injection_rate(scene.dimension))),
-                _ => None,
-            },
+            "temperature" | "temperature_translational" => Some(observe::temperature(&recorders, window)),
+            "temperature_rotational" => Some(observe::temperature_rotational(&recorders, window)),
+            "temperature_ratio" => Some(observe::temperature_ratio(&recorders, window)),
+            "a2_rotational" => Some(observe::a2_rotational(&recorders, window)),
+            "a11" => Some(observe::a11(&recorders, window)),
+            "sliding_fraction" => Some(observe::sliding_fraction(&recorders, window)),
+            "injection_rate" => {
+                Some(observe::Estimate::exact(white_noise(scene).injection_rate(scene.dimension, scene.collision.inertia(scene.dimension))))
+            }
             "dissipation_rate" => Some(observe::dissipation_rate(&recorders, window)),
             "reduced_cooling_rate" => Some(observe::reduced_cooling_rate(&recorders, scene.density, window)),
             "energy_drift_rate" => Some(observe::energy_drift_rate(&recorders, window)),
@@ -343,10 +399,14 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
             ));
         }
     }
-    if let (CollisionSpec::Constant { alpha }, ForcingSpec::WhiteNoise { .. }) = (&scene.collision, &scene.forcing) {
-        if *alpha == 1.0 {
-            warnings.push("α = 1 with white noise: nothing dissipates, so there is no steady state; T grows as 2Dt and time averages describe no state".into());
-        }
+    let elastic = match &scene.collision {
+        CollisionSpec::Constant { alpha } => *alpha == 1.0,
+        CollisionSpec::Rough { alpha_n, alpha_t, .. } => *alpha_n == 1.0 && alpha_t.abs() == 1.0,
+        CollisionSpec::Walton { alpha_n, beta0, friction, .. } => *alpha_n == 1.0 && (*beta0 == -1.0 || *friction == 0.0),
+        _ => false,
+    };
+    if elastic && matches!(scene.forcing, ForcingSpec::WhiteNoise { .. }) {
+        warnings.push("elastic collisions with white noise: nothing dissipates, so there is no steady state; the energy grows linearly in time and time averages describe no state".into());
     }
     Report {
         scene: scene.clone(),

@@ -27,6 +27,10 @@ pub struct Scene {
     /// temperature for a thermostat (short warm-up), 1 for free cooling.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub initial_temperature: Option<f64>,
+    /// T_rot = I⟨|ω|²⟩/d_rot of the initial spins (rough rules only). Default: the
+    /// initial translational temperature.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_rotational_temperature: Option<f64>,
     pub collision: CollisionSpec,
     pub forcing: ForcingSpec,
     #[serde(default)]
@@ -60,6 +64,39 @@ pub enum CollisionSpec {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         v0: Option<f64>,
     },
+    /// Rough spheres: normal α_n ∈ [0, 1], tangential α_t ∈ [−1, 1] (d = 2, 3).
+    Rough {
+        alpha_n: f64,
+        alpha_t: f64,
+        /// I/(m a²); default 1/2 (discs), 2/5 (spheres).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        q: Option<f64>,
+    },
+    /// Coulomb friction (Walton): α_n, sticking β0 ∈ [−1, 1], friction μ ≥ 0 (d = 2, 3).
+    Walton {
+        alpha_n: f64,
+        beta0: f64,
+        friction: f64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        q: Option<f64>,
+    },
+}
+
+impl CollisionSpec {
+    /// Whether particles of this rule spin (rough and Walton).
+    pub fn has_spin(&self) -> bool {
+        matches!(self, CollisionSpec::Rough { .. } | CollisionSpec::Walton { .. })
+    }
+
+    /// The reduced moment of inertia q = I/(m a²) in dimension d (0 for smooth rules).
+    pub fn inertia(&self, dimension: usize) -> f64 {
+        match self {
+            CollisionSpec::Rough { q, .. } | CollisionSpec::Walton { q, .. } => {
+                q.unwrap_or_else(|| crate::collision::rough::default_inertia(dimension))
+            }
+            _ => 0.0,
+        }
+    }
 }
 
 fn is_zero(x: &f64) -> bool {
@@ -136,7 +173,7 @@ impl MuSpec {
                     if line.is_empty() || line.starts_with('#') {
                         continue;
                     }
-                    let cells: Vec<&str> = line.split(|c| c == ',' || c == ';' || c == '\t' || c == ' ').filter(|c| !c.is_empty()).collect();
+                    let cells: Vec<&str> = line.split([',', ';', '\t', ' ']).filter(|c| !c.is_empty()).collect();
                     let parsed: Option<Vec<f64>> = cells.iter().map(|c| c.parse::<f64>().ok()).collect();
                     match parsed {
                         Some(v) if v.len() == 2 => {
@@ -172,8 +209,48 @@ impl MuSpec {
 pub enum ForcingSpec {
     /// Free cooling. (A struct variant, so that stray keys are rejected.)
     None {},
-    /// White-noise thermostat of strength D > 0.
-    WhiteNoise { strength: f64 },
+    /// White-noise thermostat: strength D > 0 on the velocities and, for rough rules,
+    /// optionally D_rot > 0 on the reduced spins.
+    WhiteNoise {
+        /// D; required when the noise acts on translations.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        strength: Option<f64>,
+        #[serde(default, skip_serializing_if = "NoiseOn::is_translation")]
+        on: NoiseOn,
+        /// D_rot; required when the noise acts on rotations.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        rotational_strength: Option<f64>,
+    },
+}
+
+/// Which degrees of freedom the white noise drives.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[serde(rename_all = "kebab-case")]
+pub enum NoiseOn {
+    /// Velocities only: the paper's stochastic thermostat.
+    #[default]
+    Translation,
+    /// Reduced spins only.
+    Rotation,
+    Both,
+}
+
+impl NoiseOn {
+    fn is_translation(&self) -> bool {
+        *self == NoiseOn::Translation
+    }
+}
+
+impl ForcingSpec {
+    /// (D, D_rot) of a white-noise forcing, 0 where the noise does not act.
+    pub fn white_noise(&self) -> Option<(f64, f64)> {
+        match self {
+            ForcingSpec::WhiteNoise { strength, rotational_strength, .. } => {
+                Some((strength.unwrap_or(0.0), rotational_strength.unwrap_or(0.0)))
+            }
+            ForcingSpec::None {} => None,
+        }
+    }
 }
 
 /// `[sampling]`: when snapshots are taken, in collisions per particle.
@@ -289,8 +366,12 @@ impl Scene {
             }
             let message = e.into_inner().message().to_string();
             // Inside tagged tables serde loses the path of a bad value: find the key
-            // that holds it.
-            if let Some(value) = message.strip_prefix("unknown variant `").and_then(|m| m.split('`').next()) {
+            // that holds it (an unknown variant, or a string where a number belongs).
+            let bad_string = message
+                .strip_prefix("unknown variant `")
+                .and_then(|m| m.split('`').next())
+                .or_else(|| message.strip_prefix("invalid type: string \"").and_then(|m| m.split('"').next()));
+            if let Some(value) = bad_string {
                 if let Some(found) = find_string(&table, value, "") {
                     key = found;
                 }
@@ -319,6 +400,17 @@ impl Scene {
         if let Some(t) = self.initial_temperature {
             positive(source, "initial_temperature", t)?;
         }
+        if let Some(t) = self.initial_rotational_temperature {
+            if !self.collision.has_spin() {
+                return err("initial_rotational_temperature", "applies only to rules with spins (rough, walton); remove it".into());
+            }
+            if !(t.is_finite() && t >= 0.0) {
+                return err("initial_rotational_temperature", format!("must be a finite number ≥ 0 (got {t})"));
+            }
+        }
+        if self.collision.has_spin() && self.dimension == 1 {
+            return err("collision.rule", "rough and walton need spinning particles: dimension must be 2 or 3 (rods in d = 1 cannot rotate)".into());
+        }
         match &self.collision {
             CollisionSpec::Constant { alpha } => in_range(source, "collision.alpha", *alpha, 0.0, 1.0)?,
             CollisionSpec::Random { mu } => {
@@ -334,10 +426,41 @@ impl Scene {
                     positive(source, "collision.v0", *v)?;
                 }
             }
+            CollisionSpec::Rough { alpha_n, alpha_t, q } => {
+                in_range(source, "collision.alpha_n", *alpha_n, 0.0, 1.0)?;
+                in_range(source, "collision.alpha_t", *alpha_t, -1.0, 1.0)?;
+                inertia(source, *q)?;
+            }
+            CollisionSpec::Walton { alpha_n, beta0, friction, q } => {
+                in_range(source, "collision.alpha_n", *alpha_n, 0.0, 1.0)?;
+                in_range(source, "collision.beta0", *beta0, -1.0, 1.0)?;
+                if !(friction.is_finite() && *friction >= 0.0) {
+                    return err("collision.friction", format!("must be a finite number ≥ 0 (got {friction})"));
+                }
+                inertia(source, *q)?;
+            }
         }
-        match self.forcing {
+        match &self.forcing {
             ForcingSpec::None {} => {}
-            ForcingSpec::WhiteNoise { strength } => positive(source, "forcing.strength", strength)?,
+            ForcingSpec::WhiteNoise { strength, on, rotational_strength } => {
+                let translation = matches!(on, NoiseOn::Translation | NoiseOn::Both);
+                let rotation = matches!(on, NoiseOn::Rotation | NoiseOn::Both);
+                match (translation, strength) {
+                    (true, Some(d)) => positive(source, "forcing.strength", *d)?,
+                    (true, None) => return err("forcing.strength", "missing: white noise on translations needs its strength D, a finite number > 0".into()),
+                    (false, Some(_)) => return err("forcing.strength", "not used with on = \"rotation\" (the noise then acts on spins only); remove it or set on = \"both\"".into()),
+                    (false, None) => {}
+                }
+                if rotation && !self.collision.has_spin() {
+                    return err("forcing.on", "noise on rotation needs spinning particles (collision.rule = \"rough\" or \"walton\"); allowed here: \"translation\"".into());
+                }
+                match (rotation, rotational_strength) {
+                    (true, Some(d)) => positive(source, "forcing.rotational_strength", *d)?,
+                    (true, None) => return err("forcing.rotational_strength", "missing: white noise on rotation needs its strength D_rot, a finite number > 0".into()),
+                    (false, Some(_)) => return err("forcing.rotational_strength", "not used unless on = \"rotation\" or \"both\"; remove it or set forcing.on".into()),
+                    (false, None) => {}
+                }
+            }
         }
         let s = &self.sampling;
         if !s.warmup.is_finite() || s.warmup < 0.0 {
@@ -360,7 +483,8 @@ impl Scene {
                 format!("must give at least one collision between snapshots: interval ≥ 2/N = {:.3e}", 2.0 / self.particles as f64),
             );
         }
-        let memory = self.replicas as f64 * self.particles as f64 * 8.0 * (self.dimension as f64 + 1.0)
+        let spin_words = if self.collision.has_spin() { if self.dimension == 2 { 1.0 } else { 3.0 } } else { 0.0 };
+        let memory = self.replicas as f64 * self.particles as f64 * 8.0 * (self.dimension as f64 + 1.0 + spin_words)
             + self.replicas as f64 * (s.samples as f64 + 1.0) * (s.bins as f64 + 8.0) * 8.0;
         if memory > MAX_MEMORY {
             return err(
@@ -416,6 +540,17 @@ fn positive(source: &str, key: &str, x: f64) -> Result<(), InputError> {
         Ok(())
     } else {
         Err(InputError::new(source, key, format!("must be a finite number > 0 (got {x})")))
+    }
+}
+
+/// The optional reduced moment of inertia q = I/(ma²): 0 < q ≤ 1 (all mass on the
+/// surface of a disc gives 1; a sphere's shell 2/3).
+fn inertia(source: &str, q: Option<f64>) -> Result<(), InputError> {
+    match q {
+        Some(q) if !(q.is_finite() && q > 0.0 && q <= 1.0) => {
+            Err(InputError::new(source, "collision.q", format!("must be a finite number in (0, 1] (I = q m a²; got {q})")))
+        }
+        _ => Ok(()),
     }
 }
 

@@ -63,9 +63,9 @@ full = []
 "#;
 
 const PLANNED: &str = r#"
-id = "rough"
-claim = 6
-statement = "rough"
+id = "multiplicative"
+claim = 8
+statement = "multiplicative"
 source = "tests/audit.rs"
 
 [[check]]
@@ -78,8 +78,8 @@ full = []
 [check.scene]
 dimension = 2
 particles = 100
-collision = { rule = "rough", alpha_n = 0.7, alpha_t = 0.0 }
-forcing = { kind = "white-noise", strength = 1.0 }
+collision = { rule = "constant", alpha = 0.9 }
+forcing = { kind = "multiplicative", strength = 1.0, delta = 0.6 }
 "#;
 
 fn claims_dir(name: &str, files: &[(&str, &str)]) -> PathBuf {
@@ -108,8 +108,8 @@ fn shipped_claims_cover_every_claim_and_validate() {
             .map(|c| c.spec.id.as_str())
             .collect();
         println!("{} claims at the {} budget; not implemented: {missing:?}", claims.len(), budget.name());
-        // Exactly the models this build lacks: rough, Walton, multiplicative.
-        assert_eq!(missing.len(), 3, "{missing:?}");
+        // Exactly the model this build lacks: multiplicative driving.
+        assert_eq!(missing, ["multiplicative-driving"], "{missing:?}");
     }
 }
 
@@ -136,7 +136,7 @@ fn audit_json_contract_and_thread_independence() {
     }
     assert_eq!(claims[0]["id"], "small");
     assert_eq!(claims[1]["verdict"], "not implemented");
-    assert!(claims[1]["checks"][0]["missing_model"].as_str().unwrap().contains("rough"));
+    assert!(claims[1]["checks"][0]["missing_model"].as_str().unwrap().contains("multiplicative"));
     // The crossing has a value and an error; results do not depend on the threads.
     let crossing = &claims[0]["checks"][1]["values"][0];
     assert!(crossing["mean"].as_f64().is_some_and(f64::is_finite) && crossing["stderr"].as_f64().is_some_and(|s| s > 0.0), "{crossing}");
@@ -150,15 +150,15 @@ fn audit_json_contract_and_thread_independence() {
         assert!(out1.join(f).is_file(), "{f} not written");
     }
     let md = std::fs::read_to_string(out1.join("audit.md")).unwrap();
-    assert!(md.contains("| 6 | [rough]") && md.contains("not implemented"), "{md}");
+    assert!(md.contains("| 8 | [multiplicative]") && md.contains("not implemented"), "{md}");
     for f in claims[0]["figures"].as_array().unwrap() {
         assert!(out1.join(f.as_str().unwrap()).is_file(), "figure {f} missing");
     }
     // --only selects by id or number.
-    let o = granular(&["audit", "--json", "--claims", dir.to_str().unwrap(), "--out", out1.to_str().unwrap(), "--only", "6"]);
+    let o = granular(&["audit", "--json", "--claims", dir.to_str().unwrap(), "--out", out1.to_str().unwrap(), "--only", "8"]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["claims"].as_array().unwrap().len(), 1);
-    assert_eq!(v["claims"][0]["id"], "rough");
+    assert_eq!(v["claims"][0]["id"], "multiplicative");
 }
 
 #[test]

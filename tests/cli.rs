@@ -50,6 +50,56 @@ R = 3.0
 kind = "none"
 "#;
 
+const ROUGH: &str = r#"
+dimension = 2
+particles = 400
+[collision]
+rule = "rough"
+alpha_n = 0.7
+alpha_t = 0.0
+[forcing]
+kind = "white-noise"
+strength = 1.0
+"#;
+
+const WALTON: &str = r#"
+dimension = 3
+particles = 400
+[collision]
+rule = "walton"
+alpha_n = 0.7
+beta0 = 0.5
+friction = 0.5
+[forcing]
+kind = "white-noise"
+strength = 1.0
+"#;
+
+/// The rough rules' observables and theory in the JSON report, and their memory:
+/// 8 bytes per particle more than smooth in 2D (one spin), 24 in 3D.
+#[test]
+fn rough_rules_report_spins() {
+    let dir = scratch("rough");
+    for (name, text, extra) in [("rough.toml", ROUGH, 8), ("walton.toml", WALTON, 24)] {
+        let scene = write_scene(&dir, name, text);
+        let out = granular(&["run", &scene, "--json", "--set", "sampling.samples=20", "--set", "sampling.warmup=5"]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        for k in ["temperature_translational", "temperature_rotational", "temperature_ratio", "a2", "kurtosis", "a2_rotational", "a11", "injection_rate", "dissipation_rate"] {
+            assert!(v["observables"][k]["mean"].is_f64(), "{name}: no {k}");
+        }
+        assert!(v["observables"].get("temperature").is_none(), "{name}: a rough scene names its two temperatures");
+        let d = v["dimension"].as_u64().unwrap() as usize;
+        let smooth_bytes = 8 * (d + 1);
+        assert_eq!(v["diagnostics"]["bytes_per_particle"].as_u64().unwrap() as usize, smooth_bytes + extra, "{name}");
+        if name == "walton.toml" {
+            assert!(v["observables"]["sliding_fraction"]["mean"].is_f64());
+        } else {
+            assert!((v["theory"]["temperature_ratio"].as_f64().unwrap() - 0.25).abs() < 1e-12);
+        }
+    }
+}
+
 /// A table μ read relative to the scene file, and the random rules' JSON.
 #[test]
 fn random_rules_run_and_report_tails() {
@@ -250,6 +300,29 @@ fn bad_input_exits_2_with_a_clear_message() {
         ("rrc-peak", CORRELATED.into(), vec!["--set", "collision.peak=1.0"], vec!["collision.peak", "[0, 1)"]),
         ("rrc-tail", CORRELATED.into(), vec!["--set", "collision.tail=\"fat\""], vec!["collision.tail", "fat"]),
         ("band", SMALL.into(), vec!["--set", "sampling.rescale_band=1.0"], vec!["sampling.rescale_band", "> 1"]),
+        ("rough-alpha-n", ROUGH.replace("alpha_n = 0.7", "alpha_n = 1.5"), vec![], vec!["collision.alpha_n", "[0, 1]"]),
+        ("rough-alpha-t", ROUGH.replace("alpha_t = 0.0", "alpha_t = -1.5"), vec![], vec!["collision.alpha_t", "[-1, 1]"]),
+        ("rough-alpha-t-type", ROUGH.replace("alpha_t = 0.0", "alpha_t = \"rough\""), vec![], vec!["collision", "alpha_t"]),
+        ("rough-missing", ROUGH.replace("alpha_t = 0.0", ""), vec![], vec!["collision", "alpha_t"]),
+        ("rough-unknown", ROUGH.replace("alpha_t = 0.0", "alpha_t = 0.0\nbeta0 = 0.5"), vec![], vec!["collision", "beta0"]),
+        ("rough-q", ROUGH.into(), vec!["--set", "collision.q=0"], vec!["collision.q", "(0, 1]"]),
+        ("rough-q-nan", ROUGH.into(), vec!["--set", "collision.q=nan"], vec!["collision.q", "(0, 1]"]),
+        ("rough-1d", ROUGH.replace("dimension = 2", "dimension = 1"), vec![], vec!["collision.rule", "dimension must be 2 or 3"]),
+        ("rough-t-rot", ROUGH.replace("particles = 400", "particles = 400\ninitial_rotational_temperature = -1.0"), vec![], vec!["initial_rotational_temperature", "≥ 0"]),
+        ("smooth-t-rot", SMALL.replace("seed = 3", "seed = 3\ninitial_rotational_temperature = 1.0"), vec![], vec!["initial_rotational_temperature", "rough, walton"]),
+        ("walton-beta0", WALTON.replace("beta0 = 0.5", "beta0 = 1.1"), vec![], vec!["collision.beta0", "[-1, 1]"]),
+        ("walton-friction", WALTON.replace("friction = 0.5", "friction = -0.1"), vec![], vec!["collision.friction", "≥ 0"]),
+        ("walton-friction-inf", WALTON.replace("friction = 0.5", "friction = inf"), vec![], vec!["collision.friction", "finite"]),
+        ("walton-missing", WALTON.replace("friction = 0.5", ""), vec![], vec!["collision", "friction"]),
+        ("walton-mu", WALTON.replace("friction = 0.5", "mu = 0.5"), vec![], vec!["collision", "mu"]),
+        ("walton-1d", WALTON.replace("dimension = 3", "dimension = 1"), vec![], vec!["collision.rule", "dimension must be 2 or 3"]),
+        ("noise-on", ROUGH.into(), vec!["--set", "forcing.on=\"spin\""], vec!["forcing.on", "spin", "rotation"]),
+        ("noise-rotation-no-strength", ROUGH.into(), vec!["--set", "forcing.on=\"both\""], vec!["forcing.rotational_strength", "missing"]),
+        ("noise-rotation-stray-strength", ROUGH.replace("strength = 1.0", "on = \"rotation\"\nstrength = 1.0\nrotational_strength = 1.0"), vec![], vec!["forcing.strength", "not used"]),
+        ("noise-translation-no-strength", ROUGH.replace("strength = 1.0", "on = \"both\"\nrotational_strength = 1.0"), vec![], vec!["forcing.strength", "missing"]),
+        ("noise-rotational-negative", ROUGH.replace("strength = 1.0", "on = \"both\"\nstrength = 1.0\nrotational_strength = -2.0"), vec![], vec!["forcing.rotational_strength", "> 0"]),
+        ("noise-rotational-unused", ROUGH.replace("strength = 1.0", "strength = 1.0\nrotational_strength = 1.0"), vec![], vec!["forcing.rotational_strength", "not used"]),
+        ("noise-rotation-smooth", SMALL.into(), vec!["--set", "forcing.on=\"both\"", "--set", "forcing.rotational_strength=1.0"], vec!["forcing.on", "spinning"]),
         ("missing-file", String::new(), vec![], vec!["cannot read", "does-not-exist.toml"]),
     ];
     for (name, text, extra, words) in cases {

@@ -70,9 +70,9 @@ fn other_seed_or_replica_count_other_digest() {
 /// exactly the bits of an uninterrupted one.
 #[test]
 fn checkpoint_resume_is_bit_identical() {
-    let config = EngineConfig { particles: 300, density: 1.0, initial_temperature: 1.3, rescale_band: granular::engine::RESCALE_BAND };
+    let config = EngineConfig { particles: 300, density: 1.0, initial_temperature: 1.3, rescale_band: granular::engine::RESCALE_BAND, initial_spin_variance: 0.0 };
     let rule = Constant { alpha: 0.6 };
-    let noise = WhiteNoise { strength: 0.8 };
+    let noise = WhiteNoise::translational(0.8);
     let mut straight = Engine::<_, _, 3>::new(rule, noise, config, replica_stream(5, 1));
     let mut split = straight.clone();
     straight.run_collisions(2000).unwrap();
@@ -95,8 +95,8 @@ fn checkpoint_resume_is_bit_identical() {
 /// run in one call equals the same run in many calls without maintenance.
 #[test]
 fn chunked_loop_equals_single_call() {
-    let config = EngineConfig { particles: 200, density: 1.0, initial_temperature: 1.0, rescale_band: granular::engine::RESCALE_BAND };
-    let mut one = Engine::<_, _, 2>::new(Constant { alpha: 0.9 }, WhiteNoise { strength: 1.0 }, config, replica_stream(9, 0));
+    let config = EngineConfig { particles: 200, density: 1.0, initial_temperature: 1.0, rescale_band: granular::engine::RESCALE_BAND, initial_spin_variance: 0.0 };
+    let mut one = Engine::<_, _, 2>::new(Constant { alpha: 0.9 }, WhiteNoise::translational(1.0), config, replica_stream(9, 0));
     let mut many = one.clone();
     one.run_collisions(3000).unwrap();
     for target in (100..=3000).step_by(100) {

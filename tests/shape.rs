@@ -34,7 +34,7 @@ fn chi2(a: &[f64], ea: &[f64], b: &[f64], eb: &[f64], floor: f64) -> (f64, usize
 fn rescaled_statistics_do_not_depend_on_the_noise_strength() {
     let one = thermostat(2, 0.8, 10_000, 4, 200, 31);
     let mut thousand = thermostat(2, 0.8, 10_000, 4, 200, 32);
-    thousand.forcing = granular::scene::ForcingSpec::WhiteNoise { strength: 1000.0 };
+    thousand.forcing = granular::scene::ForcingSpec::WhiteNoise { strength: Some(1000.0), on: Default::default(), rotational_strength: None };
     let (r1, r2) = (run(&one), run(&thousand));
     println!(
         "T: {:.5} at D = 1, {:.5} at D = 1000 (ratio {:.3}, expected 1000^(2/3) = 100)",

@@ -12,6 +12,7 @@
 //!   formula does (α = 1/√2). This allowance is calibrated, not derived: a second
 //!   Sonine theory would replace it;
 //! - finite N biases a2 by about −(1 to 1.7)/N (PHYSICS.md §8).
+//!
 //! In d = 1 the approximation is poor (PHYSICS.md §6): the values are printed, and
 //! only the sign is asserted (5σ).
 

@@ -14,6 +14,9 @@ use crate::report::Report;
 use crate::scene::Scene;
 use serde::{Deserialize, Serialize};
 
+/// A sweep's (values, means, standard errors), sorted by value.
+type Columns = (Vec<f64>, Vec<f64>, Vec<f64>);
+
 #[derive(Clone, Debug, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Measure {
@@ -122,7 +125,7 @@ impl Measure {
         match self {
             Measure::Difference { of, .. } => of.validate_for(scene).map_err(|(_, m)| ("measure.of", m)),
             Measure::Hill { .. } => {
-                if matches!(scene.collision, crate::scene::CollisionSpec::Constant { .. }) {
+                if !crate::run::random_rule(scene) {
                     Err(("measure", "Hill estimates are kept for the random rules only".into()))
                 } else {
                     Ok(())
@@ -191,13 +194,13 @@ impl Measure {
     pub fn evaluate(&self, runs: &[(String, Option<f64>, Option<&Report>)]) -> Vec<Value> {
         let per_run = |f: &dyn Fn(&Report) -> Option<Value>| {
             runs.iter()
-                .map(|(label, _, r)| match r.and_then(|r| f(r)) {
+                .map(|(label, _, r)| match r.and_then(f) {
                     Some(v) => Value { label: label.clone(), ..v },
                     None => Value::missing(label, "not measurable: see the run's warnings"),
                 })
                 .collect()
         };
-        let series = |name: &str| -> Result<(Vec<f64>, Vec<f64>, Vec<f64>), Value> {
+        let series = |name: &str| -> Result<Columns, Value> {
             let mut v: Vec<(f64, f64, f64)> = Vec::new();
             for (label, x, r) in runs {
                 let Some(e) = r.and_then(|r| r.observables.get(name)) else {
@@ -236,7 +239,7 @@ impl Measure {
                 let (mut sum, mut weight) = (0.0, 0.0);
                 for k in 0..h.density.len() {
                     let (a, b) = (h.edges[k], h.edges[k + 1]);
-                    if a.abs().max(b.abs()) > CENTRAL + 1e-12 || !(h.stderr[k] > 0.0) {
+                    if a.abs().max(b.abs()) > CENTRAL + 1e-12 || h.stderr[k].partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
                         continue;
                     }
                     let gauss = 0.5 * (libm::erf(b) - libm::erf(a)) / (b - a);

@@ -49,13 +49,12 @@ mod tests {
     use crate::rng::replica_stream;
     use quickcheck::{quickcheck, TestResult};
 
+    /// (v_i, v_j) before, (v_i', v_j') after, σ̂ and the outcome of one collision.
+    type Collision<const D: usize> = ([f64; D], [f64; D], [f64; D], [f64; D], [f64; D], Outcome);
+
     /// One collision of two particles with velocities built from quickcheck's
     /// integers (kept in a physical range), impact drawn as the engine draws it.
-    fn collide_once<const D: usize>(
-        alpha: f64,
-        raw: &[i16],
-        seed: u64,
-    ) -> Option<([f64; D], [f64; D], [f64; D], [f64; D], [f64; D], Outcome)>
+    fn collide_once<const D: usize>(alpha: f64, raw: &[i16], seed: u64) -> Option<Collision<D>>
     where
         Dim<D>: Geometry + ImpactSampler<D>,
     {

@@ -7,10 +7,14 @@
 pub mod constant;
 pub mod correlated;
 pub mod random;
+pub mod rough;
+pub mod walton;
 
 pub use constant::Constant;
 pub use correlated::Correlated;
 pub use random::RandomRestitution;
+pub use rough::Rough;
+pub use walton::Walton;
 
 use crate::engine::Particles;
 use crate::geometry::Geometry;
@@ -26,6 +30,9 @@ pub struct Outcome {
     pub restitution: f64,
     /// g̃ = |g·σ̂|/v0 where the rule computed it (correlated restitution), else NaN.
     pub reduced_speed: f64,
+    /// The Coulomb bound set the tangential coefficient below its sticking value
+    /// (Walton's rule; false for every other rule).
+    pub sliding: bool,
 }
 
 /// What the engine knows of the whole gas at the moment of a collision, for rules
@@ -65,6 +72,12 @@ where
         context: &Context,
         rng: &mut Stream,
     ) -> Outcome;
+
+    /// The reduced moment of inertia q = I/(m a²) of rules with spins (0 otherwise):
+    /// the rotational energy of a particle is q|w|²/2 in reduced spins w = aω.
+    fn inertia(&self) -> f64 {
+        0.0
+    }
 }
 
 /// Applies the smooth-sphere impulse of a normal restitution coefficient α:
@@ -91,5 +104,5 @@ where
     }
     particles.velocity[i] = vi;
     particles.velocity[j] = vj;
-    Outcome { delta_energy: -0.25 * (1.0 - alpha * alpha) * g_normal * g_normal, restitution: alpha, reduced_speed: f64::NAN }
+    Outcome { delta_energy: -0.25 * (1.0 - alpha * alpha) * g_normal * g_normal, restitution: alpha, reduced_speed: f64::NAN, sliding: false }
 }

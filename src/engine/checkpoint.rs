@@ -133,6 +133,10 @@ impl Checkpoint {
         h.u64(self.rng.get_stream());
         h.bytes(&self.rng.get_word_pos().to_le_bytes());
         h.f64(self.sum_v2);
+        // Only rules with spins can slide; smooth digests stay as they were.
+        if !self.spin.is_empty() {
+            h.u64(c.sliding);
+        }
         if let Some(log) = &self.restitution {
             for x in log.alpha.iter().chain(&log.joint).chain(&log.hill_count) {
                 h.u64(*x);

@@ -93,6 +93,9 @@ pub struct Counters {
     pub rescalings: u64,
     /// Total kinetic energy lost in collisions, in physical units.
     pub dissipated: f64,
+    /// Collisions in which the Coulomb bound set the tangential coefficient (Walton).
+    #[serde(default)]
+    pub sliding: u64,
 }
 
 /// Physical parameters of a run that the engine needs beyond rule and forcing.
@@ -105,6 +108,9 @@ pub struct EngineConfig {
     pub initial_temperature: f64,
     /// Renormalisation band of scale-free runs (> 1; `RESCALE_BAND` by default).
     pub rescale_band: f64,
+    /// Variance of each reduced spin component w = aω of the initial Maxwellian,
+    /// T_rot/q (rules with spins only; ignored otherwise).
+    pub initial_spin_variance: f64,
 }
 
 /// One replica: its particles, its own random stream and its clocks.
@@ -143,6 +149,9 @@ where
 pub struct Snapshot<'a, const D: usize> {
     /// Stored velocities; physical velocity = exp(`log_scale`) × stored.
     pub velocity: &'a [[f64; D]],
+    /// Stored reduced spin components, particle-major (empty without spins); scaled
+    /// as the velocities.
+    pub spin: &'a [f64],
     pub log_scale: f64,
     pub time: f64,
     pub counters: Counters,
@@ -185,7 +194,10 @@ where
                 *x *= factor;
             }
         }
-        let particles = Particles::new(velocity, R::HAS_SPIN, F::LAZY);
+        let mut particles = Particles::new(velocity, R::HAS_SPIN, F::LAZY);
+        if R::HAS_SPIN {
+            initial_spins::<D>(&mut particles.spin, config.initial_spin_variance, &mut rng::auxiliary_stream(&rng));
+        }
         let mut pending = [(0, 0); LOOKAHEAD];
         for p in pending.iter_mut() {
             let (i, j) = rng::distinct_pair(&mut rng, config.particles as u32);
@@ -209,6 +221,10 @@ where
         engine.refresh_sum_v2();
         engine.refresh_majorant();
         engine
+    }
+
+    pub fn rule(&self) -> &R {
+        &self.rule
     }
 
     pub fn counters(&self) -> Counters {
@@ -271,6 +287,10 @@ where
             prefetch(&particles.velocity[a]);
             prefetch(&particles.velocity[b]);
             candidates += 1;
+            if R::HAS_SPIN {
+                prefetch(&particles.spin[a]);
+                prefetch(&particles.spin[b]);
+            }
             if F::LAZY {
                 prefetch(&particles.clock[a]);
                 prefetch(&particles.clock[b]);
@@ -278,9 +298,15 @@ where
                 let before = if R::NEEDS_MEAN_SQUARE { pair_square(particles, i, j) } else { 0.0 };
                 let dt = t - particles.clock[i];
                 forcing.advance(&mut particles.velocity[i], dt, rng);
+                if R::HAS_SPIN {
+                    forcing.advance_spin(<Dim<D> as Geometry>::spin_components_mut(&mut particles.spin[i]), dt, rng);
+                }
                 particles.clock[i] = t;
                 let dt = t - particles.clock[j];
                 forcing.advance(&mut particles.velocity[j], dt, rng);
+                if R::HAS_SPIN {
+                    forcing.advance_spin(<Dim<D> as Geometry>::spin_components_mut(&mut particles.spin[j]), dt, rng);
+                }
                 particles.clock[j] = t;
                 if R::NEEDS_MEAN_SQUARE {
                     *sum_v2 += pair_square(particles, i, j) - before;
@@ -336,6 +362,7 @@ where
                 log.record(outcome.restitution, outcome.reduced_speed);
             }
             dissipated -= outcome.delta_energy * scale2;
+            counters.sliding += outcome.sliding as u64;
             collisions += 1;
         }
         if untimed > 0 {
@@ -355,9 +382,14 @@ where
             return;
         }
         let t = self.time;
-        for (v, c) in self.particles.velocity.iter_mut().zip(self.particles.clock.iter_mut()) {
-            self.forcing.advance(v, t - *c, &mut self.rng);
-            *c = t;
+        let p = &mut self.particles;
+        for k in 0..p.velocity.len() {
+            let dt = t - p.clock[k];
+            self.forcing.advance(&mut p.velocity[k], dt, &mut self.rng);
+            if R::HAS_SPIN {
+                self.forcing.advance_spin(<Dim<D> as Geometry>::spin_components_mut(&mut p.spin[k]), dt, &mut self.rng);
+            }
+            p.clock[k] = t;
         }
     }
 
@@ -391,6 +423,11 @@ where
                 let factor = t.sqrt();
                 for v in self.particles.velocity.iter_mut() {
                     for x in v.iter_mut() {
+                        *x /= factor;
+                    }
+                }
+                for w in self.particles.spin.iter_mut() {
+                    for x in <Dim<D> as Geometry>::spin_components_mut(w) {
                         *x /= factor;
                     }
                 }
@@ -428,10 +465,37 @@ where
         self.synchronise();
         Snapshot {
             velocity: &self.particles.velocity,
+            spin: <Dim<D> as Geometry>::flatten_spins(&self.particles.spin),
             log_scale: self.log_scale,
             time: self.time,
             counters: self.counters,
             restitution: self.restitution.as_ref(),
+        }
+    }
+}
+
+/// Spins drawn from a Maxwellian of variance `variance` per component, scaled so
+/// that their mean square is exactly that (as the velocities are scaled to T0).
+fn initial_spins<const D: usize>(spin: &mut [<Dim<D> as Geometry>::Spin], variance: f64, rng: &mut Stream)
+where
+    Dim<D>: Geometry,
+{
+    let sd = variance.sqrt();
+    let mut sum = 0.0;
+    let mut count = 0usize;
+    for w in spin.iter_mut() {
+        for x in <Dim<D> as Geometry>::spin_components_mut(w) {
+            *x = sd * rng::normal(rng);
+            sum += *x * *x;
+            count += 1;
+        }
+    }
+    if sum > 0.0 {
+        let factor = (variance * count as f64 / sum).sqrt();
+        for w in spin.iter_mut() {
+            for x in <Dim<D> as Geometry>::spin_components_mut(w) {
+                *x *= factor;
+            }
         }
     }
 }
@@ -455,7 +519,7 @@ mod tests {
     /// instead of rejecting candidates forever.
     #[test]
     fn frozen_gas_is_reported() {
-        let config = EngineConfig { particles: 2, density: 1.0, initial_temperature: 1.0, rescale_band: RESCALE_BAND };
+        let config = EngineConfig { particles: 2, density: 1.0, initial_temperature: 1.0, rescale_band: RESCALE_BAND, initial_spin_variance: 0.0 };
         let mut e = Engine::<_, _, 1>::new(Constant { alpha: 0.0 }, FreeCooling, config, rng::replica_stream(1, 0));
         assert_eq!(e.run_collisions(1), Ok(()));
         e.maintain();

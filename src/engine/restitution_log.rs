@@ -41,7 +41,7 @@ impl RestitutionLog {
     /// Bin index of x on a log10 grid starting at `min` with `per_decade` bins:
     /// 0 below the grid, `bins + 1` above it.
     fn index(x: f64, min: f64, per_decade: f64, bins: usize) -> usize {
-        if !(x > 0.0) {
+        if x.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             return 0;
         }
         let u = (libm::log10(x) - min) * per_decade;

@@ -22,6 +22,12 @@ pub trait Forcing: Clone + Send + Sync {
     /// Advances one particle's velocity over an interval `dt` of physical time.
     fn advance<const D: usize>(&self, velocity: &mut [f64; D], dt: f64, rng: &mut Stream);
 
-    /// Expected energy injected per particle per unit time, d·D for white noise.
-    fn injection_rate(&self, dimension: usize) -> f64;
+    /// Advances one particle's reduced spin components over `dt` (rules with spins
+    /// only; nothing for forcings that act on translations alone).
+    #[inline(always)]
+    fn advance_spin(&self, _spin: &mut [f64], _dt: f64, _rng: &mut Stream) {}
+
+    /// Expected energy injected per particle per unit time: d·D for translational
+    /// white noise, plus q·d_rot·D_rot on spins of reduced inertia q (0 without spins).
+    fn injection_rate(&self, dimension: usize, inertia: f64) -> f64;
 }

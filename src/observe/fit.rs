@@ -110,16 +110,14 @@ pub fn quadratic_fit(x: &[f64], y: &[f64], sigma: &[f64], x0: f64) -> QuadraticF
 fn invert3(m: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
     let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
         + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-    let mut r = [[0.0; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            // Cofactor of m[j][i] (transpose) over the determinant.
+    // Cofactor of m[j][i] (transpose) over the determinant.
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
             let (r0, r1) = ((j + 1) % 3, (j + 2) % 3);
             let (c0, c1) = ((i + 1) % 3, (i + 2) % 3);
-            r[i][j] = (m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]) / det;
-        }
-    }
-    r
+            (m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]) / det
+        })
+    })
 }
 
 impl QuadraticFit {

@@ -54,6 +54,28 @@ pub struct Recorder {
     /// Tail statistics, for models with heavy tails (random restitution): per
     /// snapshot, the velocity Hill sums and the cumulative restitution log.
     pub tails: Option<tails::TailRecorder>,
+    /// Spin statistics, for rules with spins (rough, Walton).
+    pub spins: Option<SpinRecorder>,
+}
+
+/// What a replica records of its spins at each snapshot (PHYSICS.md §6):
+/// T_rot = q⟨|w|²⟩/d_rot in physical units, T_rot/T_tr, the rotational Sonine
+/// coefficient a2_rot = (d_rot/(d_rot+2))⟨|w|⁴⟩/⟨|w|²⟩² − 1 (zero for a Maxwellian),
+/// the translation–rotation cumulant a11 = ⟨|u|²|w|²⟩/(⟨|u|²⟩⟨|w|²⟩) − 1 (zero when
+/// speeds and spins are independent; the a_{11} of Santos, Kremer & dos Santos,
+/// arXiv 1009.6180), and the cumulative sliding collisions per particle (Walton).
+#[derive(Clone, Debug, Default)]
+pub struct SpinRecorder {
+    /// d_rot: 1 for discs, 3 for spheres.
+    pub spin_dimension: usize,
+    /// q = I/(m a²).
+    pub inertia: f64,
+    pub temperature: Vec<f64>,
+    pub ratio: Vec<f64>,
+    pub a2: Vec<f64>,
+    pub a11: Vec<f64>,
+    /// 2 × sliding collisions / N since the start.
+    pub sliding_per_particle: Vec<f64>,
 }
 
 impl Recorder {
@@ -73,7 +95,14 @@ impl Recorder {
             outside: Vec::new(),
             counters: Counters::default(),
             tails: None,
+            spins: None,
         }
+    }
+
+    /// Also record the spin statistics (d_rot spin components of inertia q).
+    pub fn with_spins(mut self, spin_dimension: usize, inertia: f64) -> Self {
+        self.spins = Some(SpinRecorder { spin_dimension, inertia, ..Default::default() });
+        self
     }
 
     /// Also record the tail statistics of `tails.rs` at every snapshot.
@@ -138,6 +167,24 @@ impl Recorder {
         if let Some(t) = self.tails.as_mut() {
             t.record(snap.velocity, &mean, to_c, snap.restitution);
         }
+        if let Some(sp) = self.spins.as_mut() {
+            let dr = sp.spin_dimension;
+            let (mut w2, mut w4, mut uw) = (0.0, 0.0, 0.0);
+            for (w, v) in snap.spin.chunks_exact(dr).zip(snap.velocity) {
+                let x: f64 = w.iter().map(|c| c * c).sum();
+                let u2: f64 = (0..D).map(|k| (v[k] - mean[k]) * (v[k] - mean[k])).sum();
+                w2 += x;
+                w4 += x * x;
+                uw += u2 * x;
+            }
+            let m2 = w2 / nf;
+            let stored = sp.inertia * m2 / dr as f64;
+            sp.temperature.push(libm::exp(2.0 * snap.log_scale) * stored);
+            sp.ratio.push(stored / temperature_stored);
+            sp.a2.push(dr as f64 / (dr as f64 + 2.0) * (w4 / nf) / (m2 * m2) - 1.0);
+            sp.a11.push((uw / nf) / ((s2 / nf) * m2) - 1.0);
+            sp.sliding_per_particle.push(2.0 * snap.counters.sliding as f64 / nf);
+        }
     }
 
     /// Number of averaged snapshots (entry 0 excluded).
@@ -167,6 +214,32 @@ pub fn a2(recorders: &[Recorder], window: usize) -> Estimate {
 }
 pub fn kurtosis(recorders: &[Recorder], window: usize) -> Estimate {
     estimate_with_window(&sampled(recorders, |r| &r.kurtosis), window)
+}
+
+/// The averaged part of one spin series of every replica (rules with spins).
+fn spin_series(recorders: &[Recorder], field: impl Fn(&SpinRecorder) -> &Vec<f64>) -> Vec<Vec<f64>> {
+    sampled(recorders, |r| field(r.spins.as_ref().expect("a rule with spins records them")))
+}
+
+pub fn temperature_rotational(recorders: &[Recorder], window: usize) -> Estimate {
+    estimate_with_window(&spin_series(recorders, |s| &s.temperature), window)
+}
+/// T_rot/T_tr, formed per snapshot (scale-free, so valid in free cooling too).
+pub fn temperature_ratio(recorders: &[Recorder], window: usize) -> Estimate {
+    estimate_with_window(&spin_series(recorders, |s| &s.ratio), window)
+}
+pub fn a2_rotational(recorders: &[Recorder], window: usize) -> Estimate {
+    estimate_with_window(&spin_series(recorders, |s| &s.a2), window)
+}
+pub fn a11(recorders: &[Recorder], window: usize) -> Estimate {
+    estimate_with_window(&spin_series(recorders, |s| &s.a11), window)
+}
+
+/// Fraction of collisions in which the Coulomb bound set the tangential coefficient
+/// (Walton): Σ Δsliding / Σ Δcollisions over the sampling intervals.
+pub fn sliding_fraction(recorders: &[Recorder], window: usize) -> Estimate {
+    let sliding = increments(recorders, |r| r.spins.as_ref().map_or_else(Vec::new, |s| s.sliding_per_particle.clone()));
+    ratio_estimate(&sliding, &increments(recorders, |r| r.collisions_per_particle.clone()), window)
 }
 
 /// Energy lost in collisions per particle per unit time: Σ ΔE / Σ Δt over the

@@ -73,7 +73,10 @@ pub fn estimate_with_window(series: &[Vec<f64>], min_window: usize) -> Estimate 
         }
         c / total
     };
+    // A series constant to rounding (the spins of a rule that leaves them alone) has
+    // no error; its rounding noise would otherwise give a meaningless τ_int.
     let c0 = autocov(0);
+    let c0 = if c0 <= (1e-13 * mean).powi(2) { 0.0 } else { c0 };
     let (tau, window, reliable) = if c0 > 0.0 && s > 1 {
         let mut tau = 0.5;
         let mut closed_at = None;

@@ -3,6 +3,10 @@
 //! This module depends on nothing but maths: an expectation is never computed by
 //! the code it checks. Every function names its source.
 
+pub mod rough;
+
+pub use rough::RoughMaxwellian;
+
 use statrs::function::gamma::gamma;
 use std::f64::consts::PI;
 

@@ -4,6 +4,7 @@
 
 pub mod figures;
 pub mod plot;
+pub mod rough;
 pub mod rrc;
 pub mod thermostat;
 
@@ -39,10 +40,18 @@ pub fn free_cooling_scene(d: usize, alpha: f64, particles: usize, replicas: usiz
     scene(d, alpha, particles, replicas, samples, seed, "kind = \"none\"", warmup)
 }
 
+#[allow(clippy::too_many_arguments)]
 fn scene(d: usize, alpha: f64, n: usize, r: usize, samples: usize, seed: u64, forcing: &str, warmup: f64) -> Scene {
+    built_in(d, &format!("rule = \"constant\"\nalpha = {alpha}"), forcing, n, r, samples, seed, warmup)
+}
+
+/// A scene from the TOML lines of its `[collision]` and `[forcing]` tables, started
+/// at T0 = 1 (snapshots 0.5 collisions per particle apart).
+#[allow(clippy::too_many_arguments)]
+pub fn built_in(d: usize, collision: &str, forcing: &str, n: usize, r: usize, samples: usize, seed: u64, warmup: f64) -> Scene {
     let text = format!(
         "dimension = {d}\nparticles = {n}\nreplicas = {r}\nseed = {seed}\ninitial_temperature = 1.0\n\
-         [collision]\nrule = \"constant\"\nalpha = {alpha}\n[forcing]\n{forcing}\n\
+         [collision]\n{collision}\n[forcing]\n{forcing}\n\
          [sampling]\nwarmup = {warmup}\nsamples = {samples}\ninterval = 0.5\n"
     );
     Scene::parse(&text, "built-in scene", &[]).expect("built-in scenes are valid")
