@@ -1,14 +1,15 @@
 //! Accepted collisions per second of the engine, one thread, for d = 1, 2, 3, the
-//! constant rule with and without white noise, N = 10⁴, 10⁵, 10⁶; and the minimal
+//! constant rule with and without white noise, the rough and Walton rules with
+//! white noise in d = 2, 3, N = 10⁴, 10⁵, 10⁶; and the minimal
 //! reference loop of PHYSICS.md §8 (strict majorant, uniform σ̂, lazy noise) for the
 //! speed ratio. Run: `cargo bench --bench collisions`. Throughput is reported in
 //! collisions (elements) per second; bytes per particle are printed once per case.
 
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
-use granular::collision::{CollisionRule, Constant};
+use granular::collision::{CollisionRule, Constant, Rough, Walton};
 use granular::engine::{Engine, EngineConfig};
 use granular::forcing::{Forcing, FreeCooling, WhiteNoise};
-use granular::geometry::{Dim, Geometry, ImpactSampler};
+use granular::geometry::{Dim, Geometry, ImpactSampler, Rotation};
 use granular::rng::{self, replica_stream, Stream};
 use std::time::{Duration, Instant};
 
@@ -23,12 +24,14 @@ fn bench_engine<R, F, const D: usize>(c: &mut Criterion, name: &str, rule: R, fo
 where
     R: CollisionRule<D>,
     F: Forcing,
-    Dim<D>: Geometry + ImpactSampler<D>,
+    Dim<D>: Geometry + ImpactSampler<D> + Rotation<D>,
 {
     let mut group = c.benchmark_group(name);
+    // Spins (rough rules) start at the translational temperature, T_rot = q⟨|w|²⟩/d_rot.
+    let initial_spin_variance = if R::HAS_SPIN { initial_temperature / rule.inertia() } else { 0.0 };
     group.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(3));
     for n in SIZES {
-        let config = EngineConfig { particles: n, density: 1.0, initial_temperature, rescale_band: granular::engine::RESCALE_BAND, initial_spin_variance: 0.0 };
+        let config = EngineConfig { particles: n, density: 1.0, initial_temperature, rescale_band: granular::engine::RESCALE_BAND, initial_spin_variance };
         let mut prepared = Engine::<R, F, D>::new(rule.clone(), forcing.clone(), config, replica_stream(1, 0));
         for _ in 0..4 {
             let target = prepared.counters().collisions + n as u64 / 2;
@@ -66,6 +69,13 @@ fn engines(c: &mut Criterion) {
     bench_engine::<_, _, 1>(c, "constant_white_1d", rule, noise, t_st(1));
     bench_engine::<_, _, 2>(c, "constant_white_2d", rule, noise, t_st(2));
     bench_engine::<_, _, 3>(c, "constant_white_3d", rule, noise, t_st(3));
+    // Rough and Walton at the same α_n, started at the smooth T_st (the steady state
+    // is reached within the preparation's two collisions per particle to ~10 %).
+    let rough = |d| Rough { alpha_n: alpha, alpha_t: 0.0, q: granular::collision::rough::default_inertia(d) };
+    bench_engine::<_, _, 2>(c, "rough_white_2d", rough(2), noise, t_st(2));
+    bench_engine::<_, _, 3>(c, "rough_white_3d", rough(3), noise, t_st(3));
+    let walton = Walton { alpha_n: 0.7, beta0: 0.5, friction: 0.5, q: 0.5 };
+    bench_engine::<_, _, 2>(c, "walton_white_2d", walton, noise, t_st(2));
 }
 
 /// The minimal loop of PHYSICS.md §8 in 2D: strict majorant 2·max|v| (raised when a
