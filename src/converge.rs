@@ -8,19 +8,27 @@
 //!   value = v∞ + b/N (weighted), gives the N → ∞ extrapolation v∞ with its error
 //!   and the size of the bias b/N at the scene's N.
 //!
+//! A third ladder, *step* (`--ladder step`, multiplicative driving only), halves the
+//! integration sub-step `forcing.step` at a fixed budget (each rung its own seed, so
+//! that the rungs are independent), and extrapolates value = v0 + b·step (weighted,
+//! first order, as Euler–Maruyama's weak error) to step → 0 with its error.
+//!
 //! The deviation from theory is printed for every rung where the scene has a
 //! prediction for the observable.
 
 use crate::error::InputError;
 use crate::observe::fit::{linear_fit, LinearFit};
 use crate::run::{self, Progress};
-use crate::scene::Scene;
+use crate::scene::{ForcingSpec, Scene};
 use serde::Serialize;
 
 #[derive(Clone, Debug, Serialize)]
 pub struct Rung {
-    /// Which ladder: "samples" or "particles".
+    /// Which ladder: "samples", "particles" or "step".
     pub ladder: &'static str,
+    /// The integration sub-step of the rung (multiplicative driving only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub step: Option<f64>,
     pub particles: usize,
     pub samples: usize,
     pub wall_seconds: f64,
@@ -40,6 +48,9 @@ pub struct Convergence {
     pub time_exponent: Option<(f64, f64)>,
     /// value = v∞ + b/N over the particles ladder.
     pub extrapolation: Option<Extrapolation>,
+    /// value = v0 + b·step over the step ladder.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub step_extrapolation: Option<Extrapolation>,
 }
 
 #[derive(Clone, Copy, Debug, Serialize)]
@@ -78,6 +89,7 @@ pub fn converge(scene: &Scene, observable: &str, rungs: usize, progress: Progres
         let e = r.observables[observable];
         out.push(Rung {
             ladder,
+            step: None,
             particles,
             samples,
             wall_seconds: r.wall_seconds,
@@ -126,7 +138,54 @@ pub fn converge(scene: &Scene, observable: &str, rungs: usize, progress: Progres
             Extrapolation { value: f.c0, stderr: f.var_c0.sqrt(), slope: f.c1, slope_stderr: f.var_c1.sqrt(), chi2: f.chi2, dof: f.dof }
         })
     };
-    Ok(Convergence { observable: observable.to_string(), theory, rungs: out, time_exponent, extrapolation })
+    Ok(Convergence { observable: observable.to_string(), theory, rungs: out, time_exponent, extrapolation, step_extrapolation: None })
+}
+
+/// The step ladder: `rungs` runs at forcing.step = step0, step0/2, …, the scene's
+/// budget, seeds seed + k; then value = v0 + b·step, weighted, extrapolated to 0.
+pub fn converge_step(scene: &Scene, observable: &str, rungs: usize, progress: Progress<'_>) -> Result<Convergence, InputError> {
+    let ForcingSpec::Multiplicative { step: step0, .. } = scene.forcing else {
+        return Err(InputError::new("--ladder", "step", "the step ladder needs a forcing with an integration step (kind = \"multiplicative\")"));
+    };
+    let available = run::observable_names(scene);
+    if !available.contains(&observable) {
+        return Err(InputError::new("--observable", observable, format!("not measured for this scene; available: {}", available.join(", "))));
+    }
+    if !(2..=12).contains(&rungs) {
+        return Err(InputError::new("--rungs", "", format!("must be in [2, 12] (got {rungs})")));
+    }
+    let theory = run::predictions(scene).iter().find(|(k, _, _)| *k == observable).map(|(_, v, _)| *v);
+    let mut out = Vec::new();
+    for k in 0..rungs {
+        let mut s = scene.clone();
+        let step = step0 / (1u64 << k) as f64;
+        if let ForcingSpec::Multiplicative { step: ref mut x, .. } = s.forcing {
+            *x = step;
+        }
+        s.seed = scene.seed.wrapping_add(k as u64);
+        s.validate("converge")?;
+        let r = run::try_run(&s, progress)?;
+        let e = r.observables[observable];
+        out.push(Rung {
+            ladder: "step",
+            step: Some(step),
+            particles: s.particles,
+            samples: s.sampling.samples,
+            wall_seconds: r.wall_seconds,
+            value: e.mean,
+            stderr: e.stderr,
+            deviation: theory.filter(|_| e.stderr > 0.0).map(|t| (e.mean - t) / e.stderr),
+        });
+    }
+    let usable: Vec<&Rung> = out.iter().filter(|r| r.stderr > 0.0 && r.value.is_finite()).collect();
+    let step_extrapolation = (usable.len() >= 2).then(|| {
+        let x: Vec<f64> = usable.iter().map(|r| r.step.unwrap_or(f64::NAN)).collect();
+        let y: Vec<f64> = usable.iter().map(|r| r.value).collect();
+        let s: Vec<f64> = usable.iter().map(|r| r.stderr).collect();
+        let f: LinearFit = linear_fit(&x, &y, &s, 0.0);
+        Extrapolation { value: f.c0, stderr: f.var_c0.sqrt(), slope: f.c1, slope_stderr: f.var_c1.sqrt(), chi2: f.chi2, dof: f.dof }
+    });
+    Ok(Convergence { observable: observable.to_string(), theory, rungs: out, time_exponent: None, extrapolation: None, step_extrapolation })
 }
 
 impl Convergence {
@@ -134,13 +193,21 @@ impl Convergence {
         use std::fmt::Write as _;
         let mut s = String::new();
         let _ = writeln!(s, "convergence of `{}`{}", self.observable, self.theory.map(|t| format!(" (theory {t:.6})")).unwrap_or_default());
-        let _ = writeln!(s, "{:<10} {:>10} {:>8} {:>10} {:>14} {:>11} {:>8}", "ladder", "particles", "samples", "wall s", "value", "stderr", "dev/σ");
+        let _ = writeln!(s, "{:<10} {:>9} {:>10} {:>8} {:>10} {:>14} {:>11} {:>8}", "ladder", "step", "particles", "samples", "wall s", "value", "stderr", "dev/σ");
         for r in &self.rungs {
             let dev = r.deviation.map(|d| format!("{d:+.1}")).unwrap_or_default();
+            let step = r.step.map(|x| format!("{x:.5}")).unwrap_or_default();
             let _ = writeln!(
                 s,
-                "{:<10} {:>10} {:>8} {:>10.3} {:>14.6} {:>11.2e} {:>8}",
-                r.ladder, r.particles, r.samples, r.wall_seconds, r.value, r.stderr, dev
+                "{:<10} {:>9} {:>10} {:>8} {:>10.3} {:>14.6} {:>11.2e} {:>8}",
+                r.ladder, step, r.particles, r.samples, r.wall_seconds, r.value, r.stderr, dev
+            );
+        }
+        if let Some(x) = self.step_extrapolation {
+            let _ = writeln!(
+                s,
+                "step → 0: {:.6} ± {:.6} (error b·step with b = {:.4} ± {:.4}; χ² = {:.2} for {} dof)",
+                x.value, x.stderr, x.slope, x.slope_stderr, x.chi2, x.dof
             );
         }
         if let Some((p, e)) = self.time_exponent {

@@ -43,6 +43,10 @@ enum Command {
         /// Budgets per ladder (the scene's own budget is the largest).
         #[arg(long, default_value_t = 4)]
         rungs: usize,
+        /// Which ladders: `budget` (samples and particles, the default) or `step`
+        /// (halving forcing.step at the scene's budget; multiplicative driving).
+        #[arg(long, default_value = "budget", value_parser = ["budget", "step"])]
+        ladder: String,
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
@@ -179,7 +183,7 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
-            ExitCode::from(2)
+            ExitCode::from(e.status)
         }
     }
 }
@@ -337,10 +341,14 @@ fn execute(command: Command) -> Result<(), InputError> {
             }
             Ok(())
         }
-        Command::Converge { scene, observable, rungs, threads, json } => {
+        Command::Converge { scene, observable, rungs, ladder, threads, json } => {
             let s = scene.load()?;
             let pool = thread_pool(threads)?;
-            let c = pool.install(|| granular::converge::converge(&s, &observable, rungs, &|_| {}))?;
+            let c = if ladder == "step" {
+                pool.install(|| granular::converge::converge_step(&s, &observable, rungs, &|_| {}))?
+            } else {
+                pool.install(|| granular::converge::converge(&s, &observable, rungs, &|_| {}))?
+            };
             if json {
                 println!("{}", serde_json::to_string_pretty(&c).expect("serialises"));
             } else {

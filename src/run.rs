@@ -5,7 +5,7 @@ use crate::collision::correlated::{Tail, VelocityScale};
 use crate::collision::{CollisionRule, Constant, Correlated, RandomRestitution, Rough, Walton};
 use crate::engine::{Counters, Engine, EngineConfig};
 use crate::error::InputError;
-use crate::forcing::{Forcing, FreeCooling, WhiteNoise};
+use crate::forcing::{Forcing, FreeCooling, Multiplicative, WhiteNoise};
 use crate::geometry::{Dim, Geometry, ImpactSampler, Rotation};
 use crate::observe::{self, HistogramSpec, Recorder};
 use crate::report::{Diagnostics, Report};
@@ -89,6 +89,10 @@ where
     match &scene.forcing {
         ForcingSpec::None {} => run_model::<_, _, D>(scene, rule, FreeCooling, progress),
         ForcingSpec::WhiteNoise { .. } => run_model::<_, _, D>(scene, rule, white_noise(scene), progress),
+        ForcingSpec::Multiplicative { strength, delta, step } => {
+            let substep = step / theory::collision_frequency(reference_temperature(scene), D, scene.density, 0.0);
+            run_model::<_, _, D>(scene, rule, Multiplicative { strength: *strength, delta: *delta, substep }, progress)
+        }
     }
 }
 
@@ -96,6 +100,18 @@ where
 fn white_noise(scene: &Scene) -> WhiteNoise {
     let (strength, rotational_strength) = scene.forcing.white_noise().expect("a white-noise scene");
     WhiteNoise { strength, rotational_strength }
+}
+
+/// The temperature that sets the sub-step of multiplicative driving: the Maxwellian
+/// steady state of the constant rule where it exists, else the initial temperature.
+pub fn reference_temperature(scene: &Scene) -> f64 {
+    match (&scene.collision, &scene.forcing) {
+        (CollisionSpec::Constant { alpha }, ForcingSpec::Multiplicative { strength, delta, .. }) => {
+            theory::multiplicative_stationary_temperature(*strength, *delta, *alpha, scene.dimension, scene.density)
+                .unwrap_or_else(|| initial_temperature(scene))
+        }
+        _ => initial_temperature(scene),
+    }
 }
 
 /// What one replica hands back.
@@ -129,12 +145,22 @@ where
         .map(|replica| {
             let rng = replica_stream(scene.seed, replica as u64);
             let engine = Engine::<R, F, D>::new(rule.clone(), forcing.clone(), config, rng);
-            run_replica(scene, engine, progress).map_err(|cpp| {
-                InputError::new(
+            run_replica(scene, engine, progress).map_err(|stop| match stop {
+                Stop::Frozen(cpp) => InputError::new(
                     "run",
                     "",
                     format!("replica {replica} froze after {cpp:.3} collisions per particle: every relative velocity vanished, no pair can collide"),
-                )
+                ),
+                Stop::Runaway { cpp, factor } => InputError::stopped(
+                    "run",
+                    format!(
+                        "no steady state: in replica {replica} the temperature changed by a factor {factor:.1e} from its reference within {cpp:.1} collisions per particle{}",
+                        match scene.forcing {
+                            ForcingSpec::Multiplicative { delta, .. } if 2.0 * delta >= 3.0 => format!(" (2δ = {} ≥ 3: the injection D0|v|^(2δ) outgrows the collisional loss ∝ |v|³ at high speed)", 2.0 * delta),
+                            _ => String::new(),
+                        }
+                    ),
+                ),
             })
         })
         .collect();
@@ -142,10 +168,22 @@ where
     Ok(summarise(scene, results, start.elapsed().as_secs_f64()))
 }
 
+/// Why a replica stopped before its budget.
+enum Stop {
+    /// No pair can collide (collisions per particle reached).
+    Frozen(f64),
+    /// The temperature left [10⁻⁶, 10⁶] × the reference temperature: no steady state.
+    Runaway { cpp: f64, factor: f64 },
+}
+
+/// How far a driven gas's temperature may leave its reference before the run is
+/// declared to have no steady state (multiplicative driving).
+pub const RUNAWAY_FACTOR: f64 = 1e6;
+
 /// Warm-up, then `samples` snapshots `interval` apart. Between snapshots the engine
 /// runs in chunks of one collision per particle, with maintenance after each.
 /// A frozen gas ends the replica with the collisions per particle it reached.
-fn run_replica<R, F, const D: usize>(scene: &Scene, mut engine: Engine<R, F, D>, progress: Progress<'_>) -> Result<ReplicaResult, f64>
+fn run_replica<R, F, const D: usize>(scene: &Scene, mut engine: Engine<R, F, D>, progress: Progress<'_>) -> Result<ReplicaResult, Stop>
 where
     R: CollisionRule<D>,
     F: Forcing,
@@ -158,18 +196,28 @@ where
     if R::LOGS_RESTITUTION {
         recorder = recorder.with_tails();
     }
+    if let ForcingSpec::Multiplicative { delta, .. } = scene.forcing {
+        recorder = recorder.with_power_moment(2.0 * delta);
+    }
     if R::HAS_SPIN {
         recorder = recorder.with_spins(<Dim<D> as Rotation<D>>::SPIN_DIMENSION, engine.rule().inertia());
     }
+    let watch = matches!(scene.forcing, ForcingSpec::Multiplicative { .. }).then(|| reference_temperature(scene));
     for k in 0..=scene.sampling.samples {
         let target = scene.snapshot_target(k);
         while engine.counters().collisions < target {
             let before = engine.counters().collisions;
             let frozen = engine.run_collisions(target.min(before + chunk)).is_err();
             if frozen {
-                return Err(2.0 * before as f64 / n as f64);
+                return Err(Stop::Frozen(2.0 * before as f64 / n as f64));
             }
             engine.maintain();
+            if let Some(reference) = watch {
+                let factor = engine.temperature() / reference;
+                if !(1.0 / RUNAWAY_FACTOR..=RUNAWAY_FACTOR).contains(&factor) {
+                    return Err(Stop::Runaway { cpp: 2.0 * engine.counters().collisions as f64 / n as f64, factor });
+                }
+            }
             progress(2.0 * (engine.counters().collisions - before) as f64 / n as f64);
         }
         recorder.record(&engine.snapshot());
@@ -197,7 +245,12 @@ pub fn initial_temperature(scene: &Scene) -> f64 {
             let m = theory::RoughMaxwellian::new(scene.dimension, *alpha_n, *alpha_t, scene.collision.inertia(scene.dimension));
             m.stationary_temperature(strength, scene.density).unwrap_or(1.0)
         }
-        _ => 1.0,
+        _ => match (&scene.collision, &scene.forcing) {
+            (CollisionSpec::Constant { alpha }, ForcingSpec::Multiplicative { strength, delta, .. }) => {
+                theory::multiplicative_stationary_temperature(*strength, *delta, *alpha, scene.dimension, scene.density).unwrap_or(1.0)
+            }
+            _ => 1.0,
+        },
     }
 }
 
@@ -220,6 +273,12 @@ pub fn observable_names(scene: &Scene) -> Vec<&'static str> {
     match &scene.forcing {
         ForcingSpec::WhiteNoise { .. } if spin => names.extend(["injection_rate", "dissipation_rate"]),
         ForcingSpec::WhiteNoise { .. } => names.extend(["temperature", "injection_rate", "dissipation_rate"]),
+        ForcingSpec::Multiplicative { .. } => {
+            if !spin {
+                names.push("temperature");
+            }
+            names.extend(["injection_rate", "injection_moment", "dissipation_rate", "stretched_exponent"]);
+        }
         ForcingSpec::None {} => {
             names.push("energy_drift_rate");
             if matches!(scene.collision, CollisionSpec::Constant { .. }) {
@@ -303,7 +362,10 @@ pub fn predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> {
                 out.push(("temperature_ratio", r, source));
             }
         }
-        (CollisionSpec::Walton { .. }, _) | (CollisionSpec::Constant { .. }, ForcingSpec::WhiteNoise { strength: None, .. }) => {}
+        // Multiplicative driving: its Maxwellian T_st is only a starting point (the
+        // distribution is far from Gaussian), and the tail law is checked as a finding.
+        (CollisionSpec::Walton { .. }, _)
+        | (CollisionSpec::Constant { .. }, ForcingSpec::WhiteNoise { strength: None, .. } | ForcingSpec::Multiplicative { .. }) => {}
     }
     if let Some((strength, rotational)) = scene.forcing.white_noise() {
         let q = scene.collision.inertia(d);
@@ -324,7 +386,7 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
     // temperature in a steady state, the shape (a2) in a scale-free run.
     let spin = scene.collision.has_spin();
     let mut window = match &scene.forcing {
-        ForcingSpec::WhiteNoise { .. } => observe::temperature(&recorders, 0).window,
+        ForcingSpec::WhiteNoise { .. } | ForcingSpec::Multiplicative { .. } => observe::temperature(&recorders, 0).window,
         ForcingSpec::None {} => observe::a2(&recorders, 0).window,
     };
     if spin {
@@ -351,9 +413,18 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
             "a2_rotational" => Some(observe::a2_rotational(&recorders, window)),
             "a11" => Some(observe::a11(&recorders, window)),
             "sliding_fraction" => Some(observe::sliding_fraction(&recorders, window)),
-            "injection_rate" => {
-                Some(observe::Estimate::exact(white_noise(scene).injection_rate(scene.dimension, scene.collision.inertia(scene.dimension))))
-            }
+            "injection_rate" => match scene.forcing {
+                ForcingSpec::Multiplicative { .. } => Some(observe::injection_rate(&recorders, window)),
+                _ => Some(observe::Estimate::exact(white_noise(scene).injection_rate(scene.dimension, scene.collision.inertia(scene.dimension)))),
+            },
+            "injection_moment" => match scene.forcing {
+                ForcingSpec::Multiplicative { strength, .. } => {
+                    let e = observe::power_moment(&recorders, window);
+                    let k = scene.dimension as f64 * strength;
+                    Some(observe::Estimate { mean: k * e.mean, stderr: k * e.stderr, stderr_between_replicas: e.stderr_between_replicas.map(|s| k * s), ..e })
+                }
+                _ => None,
+            },
             "dissipation_rate" => Some(observe::dissipation_rate(&recorders, window)),
             "reduced_cooling_rate" => Some(observe::reduced_cooling_rate(&recorders, scene.density, window)),
             "energy_drift_rate" => Some(observe::energy_drift_rate(&recorders, window)),
@@ -391,8 +462,21 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
             observe::tails::MIN_TAIL_COUNT
         ));
     }
+    // Spins that collisions never touch (α_t = −1; Walton with β0 = −1 or μ = 0) and
+    // no noise drives keep their initial values: their series are constant in time,
+    // and their errors are the scatter of the initial spins between replicas.
+    let frozen_spins = match &scene.collision {
+        CollisionSpec::Rough { alpha_t, .. } => *alpha_t == -1.0,
+        CollisionSpec::Walton { beta0, friction, .. } => *beta0 == -1.0 || *friction == 0.0,
+        _ => false,
+    } && scene.forcing.white_noise().is_none_or(|(_, rotational)| rotational == 0.0);
+    let rotational = ["temperature_rotational", "a2_rotational", "a11"];
+    if frozen_spins {
+        warnings.push("the collisions never change the spins (no tangential impulse) and no noise drives them: the rotational observables describe the initial spins, and their errors are the scatter between replicas".into());
+    }
     for (name, e) in &observables {
-        if !e.reliable && !missing.contains(name) {
+        let explained = missing.contains(name) || frozen_spins && rotational.contains(name);
+        if !e.reliable && !explained {
             warnings.push(format!(
                 "{name}: the run is short against its correlation time (τ_int = {:.1} snapshot intervals, {} snapshots); its error may be underestimated (raise sampling.samples or sampling.interval)",
                 e.tau_int, scene.sampling.samples
@@ -405,7 +489,7 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
         CollisionSpec::Walton { alpha_n, beta0, friction, .. } => *alpha_n == 1.0 && (*beta0 == -1.0 || *friction == 0.0),
         _ => false,
     };
-    if elastic && matches!(scene.forcing, ForcingSpec::WhiteNoise { .. }) {
+    if elastic && matches!(scene.forcing, ForcingSpec::WhiteNoise { .. } | ForcingSpec::Multiplicative { .. }) {
         warnings.push("elastic collisions with white noise: nothing dissipates, so there is no steady state; the energy grows linearly in time and time averages describe no state".into());
     }
     Report {

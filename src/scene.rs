@@ -221,6 +221,25 @@ pub enum ForcingSpec {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         rotational_strength: Option<f64>,
     },
+    /// Multiplicative driving D(v) = D0|v|^(2δ) on the velocities (Itô), integrated
+    /// in sub-steps of `step` mean collision times (PHYSICS.md §5).
+    Multiplicative {
+        /// D0 > 0.
+        strength: f64,
+        /// δ ≥ 0; 2δ ≥ 3 has no steady state.
+        delta: f64,
+        /// The sub-step as a fraction of the mean time between two collisions of a
+        /// particle, 0 < step ≤ 1.
+        #[serde(default = "default_step")]
+        step: f64,
+    },
+}
+
+/// The default sub-step of multiplicative driving (fraction of a collision time).
+pub const DEFAULT_STEP: f64 = 0.02;
+
+fn default_step() -> f64 {
+    DEFAULT_STEP
 }
 
 /// Which degrees of freedom the white noise drives.
@@ -248,7 +267,7 @@ impl ForcingSpec {
             ForcingSpec::WhiteNoise { strength, rotational_strength, .. } => {
                 Some((strength.unwrap_or(0.0), rotational_strength.unwrap_or(0.0)))
             }
-            ForcingSpec::None {} => None,
+            ForcingSpec::None {} | ForcingSpec::Multiplicative { .. } => None,
         }
     }
 }
@@ -442,6 +461,15 @@ impl Scene {
         }
         match &self.forcing {
             ForcingSpec::None {} => {}
+            ForcingSpec::Multiplicative { strength, delta, step } => {
+                positive(source, "forcing.strength", *strength)?;
+                if !(delta.is_finite() && *delta >= 0.0) {
+                    return err("forcing.delta", format!("must be a finite number ≥ 0 (got {delta})"));
+                }
+                if !(step.is_finite() && *step > 0.0 && *step <= 1.0) {
+                    return err("forcing.step", format!("must be a finite number in (0, 1], a fraction of the mean collision time (got {step})"));
+                }
+            }
             ForcingSpec::WhiteNoise { strength, on, rotational_strength } => {
                 let translation = matches!(on, NoiseOn::Translation | NoiseOn::Both);
                 let rotation = matches!(on, NoiseOn::Rotation | NoiseOn::Both);

@@ -75,6 +75,18 @@ kind = "white-noise"
 strength = 1.0
 "#;
 
+const MULTIPLICATIVE: &str = r#"
+dimension = 2
+particles = 400
+[collision]
+rule = "constant"
+alpha = 0.9
+[forcing]
+kind = "multiplicative"
+strength = 1.0
+delta = 0.6
+"#;
+
 /// The rough rules' observables and theory in the JSON report, and their memory:
 /// 8 bytes per particle more than smooth in 2D (one spin), 24 in 3D.
 #[test]
@@ -322,6 +334,15 @@ fn bad_input_exits_2_with_a_clear_message() {
         ("noise-translation-no-strength", ROUGH.replace("strength = 1.0", "on = \"both\"\nrotational_strength = 1.0"), vec![], vec!["forcing.strength", "missing"]),
         ("noise-rotational-negative", ROUGH.replace("strength = 1.0", "on = \"both\"\nstrength = 1.0\nrotational_strength = -2.0"), vec![], vec!["forcing.rotational_strength", "> 0"]),
         ("noise-rotational-unused", ROUGH.replace("strength = 1.0", "strength = 1.0\nrotational_strength = 1.0"), vec![], vec!["forcing.rotational_strength", "not used"]),
+        ("mult-delta", MULTIPLICATIVE.replace("delta = 0.6", "delta = -0.1"), vec![], vec!["forcing.delta", "≥ 0"]),
+        ("mult-delta-nan", MULTIPLICATIVE.replace("delta = 0.6", "delta = nan"), vec![], vec!["forcing.delta", "finite"]),
+        ("mult-step-zero", MULTIPLICATIVE.into(), vec!["--set", "forcing.step=0"], vec!["forcing.step", "(0, 1]"]),
+        ("mult-step-large", MULTIPLICATIVE.into(), vec!["--set", "forcing.step=1.5"], vec!["forcing.step", "(0, 1]"]),
+        ("mult-strength-missing", MULTIPLICATIVE.replace("strength = 1.0", ""), vec![], vec!["forcing", "strength"]),
+        ("mult-strength", MULTIPLICATIVE.replace("strength = 1.0", "strength = 0.0"), vec![], vec!["forcing.strength", "> 0"]),
+        ("mult-delta-missing", MULTIPLICATIVE.replace("delta = 0.6", ""), vec![], vec!["forcing", "delta"]),
+        ("mult-unknown", MULTIPLICATIVE.replace("delta = 0.6", "delta = 0.6\nexponent = 2"), vec![], vec!["forcing", "exponent"]),
+        ("mult-type", MULTIPLICATIVE.replace("delta = 0.6", "delta = \"0.6\""), vec![], vec!["forcing.delta"]),
         ("noise-rotation-smooth", SMALL.into(), vec!["--set", "forcing.on=\"both\"", "--set", "forcing.rotational_strength=1.0"], vec!["forcing.on", "spinning"]),
         ("missing-file", String::new(), vec![], vec!["cannot read", "does-not-exist.toml"]),
     ];

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 /// Models of the paper that this build does not implement yet: a claim that needs
 /// one is reported as `not implemented`, never skipped.
 pub const PLANNED_RULES: &[&str] = &[];
-pub const PLANNED_FORCINGS: &[&str] = &["multiplicative"];
+pub const PLANNED_FORCINGS: &[&str] = &[];
 
 /// One published claim, as written in its file.
 #[derive(Clone, Debug, Deserialize)]

@@ -40,6 +40,11 @@ pub enum Measure {
     /// The smallest increase of the observable between consecutive sweep values
     /// (sorted): above 0 means it rises at every step, whatever the shape.
     SmallestStep { observable: String },
+    /// A per-run measure `of` fitted linearly against the swept key and evaluated
+    /// where the key is 0: the step → 0 limit of a first-order integration error
+    /// (sweep over `forcing.step`), with the fit's error (inflated by √(χ²/dof) when
+    /// above 1); any point's caveat makes it undecided.
+    Extrapolated { of: Box<Measure> },
     /// The Hill estimate s of P(c_x) ~ |c_x|^(−s) above `threshold` (one of
     /// `observe::tails::VELOCITY_THRESHOLDS`; random rules; per run).
     Hill { threshold: f64 },
@@ -96,6 +101,16 @@ impl Measure {
                 need(if *fit == FitKind::Quadratic { 4 } else { 3 }, "a crossing")
             }
             Measure::SmallestStep { .. } => need(2, "smallest-step"),
+            Measure::Extrapolated { of } => {
+                if !of.per_run() {
+                    return Err(("measure.of", "the extrapolation is taken of a per-run measure (observable, deviation, exponent, hill, central-excess)".into()));
+                }
+                of.validate(&[], false).map_err(|(_, m)| ("measure.of", m))?;
+                if values.iter().any(|v| *v <= 0.0) {
+                    return Err(("sweep", "an extrapolation to 0 needs sweep values > 0".into()));
+                }
+                need(3, "an extrapolation")
+            }
             Measure::Hill { threshold } => {
                 if crate::observe::tails::VELOCITY_THRESHOLDS.contains(threshold) {
                     Ok(())
@@ -131,6 +146,7 @@ impl Measure {
                     Ok(())
                 }
             }
+            Measure::Extrapolated { of } => of.validate_for(scene).map_err(|(_, m)| ("measure.of", m)),
             Measure::Observable { name: o } | Measure::Crossing { observable: o, .. } | Measure::SmallestStep { observable: o } => {
                 if names.contains(&o.as_str()) {
                     Ok(())
@@ -160,6 +176,7 @@ impl Measure {
             | Measure::Crossing { observable: o, .. }
             | Measure::SmallestStep { observable: o }
             | Measure::Deviation { observable: o } => Some(o),
+            Measure::Extrapolated { of } => of.swept_observable(),
             Measure::Difference { of, .. } => of.swept_observable(),
             Measure::Exponent { .. } | Measure::Hill { .. } | Measure::CentralExcess => None,
         }
@@ -181,6 +198,7 @@ impl Measure {
             Measure::Exponent { range: [lo, hi] } => format!("ν of −ln P(c_x) ∝ |c_x|^ν over {lo:e} ≤ P/P(0) ≤ {hi}"),
             Measure::Crossing { observable, level, fit } => format!("where {observable} = {level} ({fit:?} fit)").to_lowercase(),
             Measure::SmallestStep { observable } => format!("smallest step of {observable} between consecutive sweep values"),
+            Measure::Extrapolated { of } => format!("{}, extrapolated linearly to a swept value of 0", of.describe()),
             Measure::Hill { threshold } => format!("Hill exponent of P(c_x) above |c_x| = {threshold}"),
             Measure::CentralExcess => format!("P(c_x)/P_Gauss − 1 within |c_x| ≤ {CENTRAL}"),
             Measure::Difference { of, reference: Some(r) } => format!("{} minus its value at {r}", of.describe()),
@@ -211,6 +229,15 @@ impl Measure {
                 }
                 if !e.reliable {
                     return Err(Value::missing("sweep", &format!("{label}: the error of {name} may be underestimated (run longer)")));
+                }
+                // The observable `stretched_exponent` is the `exponent` measure over
+                // run::STRETCHED_RANGE: it cannot decide where that measure cannot.
+                if name == "stretched_exponent" {
+                    let range = [crate::run::STRETCHED_RANGE.0, crate::run::STRETCHED_RANGE.1];
+                    let exponent = Measure::Exponent { range };
+                    if let Some(why) = exponent.evaluate(&[(label.clone(), *x, *r)])[0].caveat.take() {
+                        return Err(Value::missing("sweep", &format!("{label}: {why}")));
+                    }
                 }
                 v.push((x.expect("sweep measures have a sweep"), e.mean, e.stderr));
             }
@@ -286,6 +313,32 @@ impl Measure {
                     None
                 };
                 vec![Value { label: "sweep".into(), mean: root, stderr: err * inflate, detail: format!("χ² = {chi2:.1} for {dof} dof"), caveat }]
+            }
+            Measure::Extrapolated { of } => {
+                let values = of.evaluate(runs);
+                let mut points: Vec<(f64, f64, f64)> = Vec::new();
+                for ((label, x, _), v) in runs.iter().zip(&values) {
+                    if let Some(why) = &v.caveat {
+                        return vec![Value::missing("sweep → 0", &format!("{label}: {why}"))];
+                    }
+                    if !(v.mean.is_finite() && v.stderr > 0.0) {
+                        return vec![Value::missing("sweep → 0", &format!("{label}: no value with an error bar"))];
+                    }
+                    points.push((x.expect("sweep measures have a sweep"), v.mean, v.stderr));
+                }
+                points.sort_by(|a, b| a.0.total_cmp(&b.0));
+                let (x, y, s): (Vec<f64>, Vec<f64>, Vec<f64>) =
+                    (points.iter().map(|p| p.0).collect(), points.iter().map(|p| p.1).collect(), points.iter().map(|p| p.2).collect());
+                let f = linear_fit(&x, &y, &s, 0.0);
+                let inflate = (f.chi2 / f.dof.max(1) as f64).sqrt().max(1.0);
+                let points: Vec<String> = x.iter().zip(&y).map(|(a, b)| format!("{b:.4} at {a}")).collect();
+                vec![Value {
+                    label: "sweep → 0".into(),
+                    mean: f.c0,
+                    stderr: f.var_c0.sqrt() * inflate,
+                    detail: format!("slope {:.3} ± {:.3}; χ² = {:.1} for {} dof; {}", f.c1, f.var_c1.sqrt(), f.chi2, f.dof, points.join(", ")),
+                    caveat: None,
+                }]
             }
             Measure::SmallestStep { observable } => {
                 let (x, y, s) = match series(observable) {

@@ -133,9 +133,13 @@ impl Checkpoint {
         h.u64(self.rng.get_stream());
         h.bytes(&self.rng.get_word_pos().to_le_bytes());
         h.f64(self.sum_v2);
-        // Only rules with spins can slide; smooth digests stay as they were.
+        // Only rules with spins can slide, and only forcings that count their
+        // injection have one: the digests of the other models stay as they were.
         if !self.spin.is_empty() {
             h.u64(c.sliding);
+        }
+        if c.injected != 0.0 {
+            h.f64(c.injected);
         }
         if let Some(log) = &self.restitution {
             for x in log.alpha.iter().chain(&log.joint).chain(&log.hill_count) {

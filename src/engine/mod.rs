@@ -96,6 +96,10 @@ pub struct Counters {
     /// Collisions in which the Coulomb bound set the tangential coefficient (Walton).
     #[serde(default)]
     pub sliding: u64,
+    /// Total kinetic energy injected by the forcing's kicks, physical units, for
+    /// forcings with `COUNTS_INJECTION` (0 otherwise).
+    #[serde(default)]
+    pub injected: f64,
 }
 
 /// Physical parameters of a run that the engine needs beyond rule and forcing.
@@ -227,6 +231,12 @@ where
         &self.rule
     }
 
+    /// T = ⟨|v − V|²⟩/d in physical units, of the stored (possibly stale, for lazy
+    /// forcings) velocities: for watching a run, not for measuring.
+    pub fn temperature(&self) -> f64 {
+        stored_temperature(&self.particles.velocity) * libm::exp(2.0 * self.log_scale)
+    }
+
     pub fn counters(&self) -> Counters {
         self.counters
     }
@@ -295,7 +305,7 @@ where
                 prefetch(&particles.clock[a]);
                 prefetch(&particles.clock[b]);
                 t += rng::exponential(rng) * mean_wait;
-                let before = if R::NEEDS_MEAN_SQUARE { pair_square(particles, i, j) } else { 0.0 };
+                let before = if R::NEEDS_MEAN_SQUARE || F::COUNTS_INJECTION { pair_square(particles, i, j) } else { 0.0 };
                 let dt = t - particles.clock[i];
                 forcing.advance(&mut particles.velocity[i], dt, rng);
                 if R::HAS_SPIN {
@@ -308,8 +318,14 @@ where
                     forcing.advance_spin(<Dim<D> as Geometry>::spin_components_mut(&mut particles.spin[j]), dt, rng);
                 }
                 particles.clock[j] = t;
-                if R::NEEDS_MEAN_SQUARE {
-                    *sum_v2 += pair_square(particles, i, j) - before;
+                if R::NEEDS_MEAN_SQUARE || F::COUNTS_INJECTION {
+                    let gain = pair_square(particles, i, j) - before;
+                    if R::NEEDS_MEAN_SQUARE {
+                        *sum_v2 += gain;
+                    }
+                    if F::COUNTS_INJECTION {
+                        counters.injected += 0.5 * gain * scale2;
+                    }
                 }
             } else {
                 untimed += 1;
@@ -383,9 +399,14 @@ where
         }
         let t = self.time;
         let p = &mut self.particles;
+        let scale2 = libm::exp(2.0 * self.log_scale);
         for k in 0..p.velocity.len() {
             let dt = t - p.clock[k];
+            let before = if F::COUNTS_INJECTION { dot(&p.velocity[k], &p.velocity[k]) } else { 0.0 };
             self.forcing.advance(&mut p.velocity[k], dt, &mut self.rng);
+            if F::COUNTS_INJECTION {
+                self.counters.injected += 0.5 * (dot(&p.velocity[k], &p.velocity[k]) - before) * scale2;
+            }
             if R::HAS_SPIN {
                 self.forcing.advance_spin(<Dim<D> as Geometry>::spin_components_mut(&mut p.spin[k]), dt, &mut self.rng);
             }

@@ -4,9 +4,11 @@
 //! keeps the time of its last update, and `advance` brings it from there to the
 //! present just before it takes part in a candidate collision or a snapshot.
 
+pub mod multiplicative;
 pub mod none;
 pub mod white_noise;
 
+pub use multiplicative::Multiplicative;
 pub use none::FreeCooling;
 pub use white_noise::WhiteNoise;
 
@@ -18,6 +20,9 @@ pub trait Forcing: Clone + Send + Sync {
     /// The dynamics without forcing has no intrinsic velocity scale, so the engine
     /// may store rescaled velocities and renormalise them (free cooling).
     const SCALE_FREE: bool;
+    /// The injected energy is not known a priori (multiplicative noise): the engine
+    /// adds up the energy change of every kick in `Counters::injected`.
+    const COUNTS_INJECTION: bool = false;
 
     /// Advances one particle's velocity over an interval `dt` of physical time.
     fn advance<const D: usize>(&self, velocity: &mut [f64; D], dt: f64, rng: &mut Stream);

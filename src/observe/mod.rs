@@ -41,6 +41,8 @@ pub struct Recorder {
     pub time: Vec<f64>,
     /// Total dissipated energy per particle since the start.
     pub dissipated: Vec<f64>,
+    /// Total energy injected by counted kicks per particle since the start.
+    pub injected: Vec<f64>,
     pub temperature: Vec<f64>,
     /// ln T, exact even where T itself leaves the range of f64 (deep free cooling).
     pub ln_temperature: Vec<f64>,
@@ -56,6 +58,9 @@ pub struct Recorder {
     pub tails: Option<tails::TailRecorder>,
     /// Spin statistics, for rules with spins (rough, Walton).
     pub spins: Option<SpinRecorder>,
+    /// (p, ⟨|u|^p⟩ per snapshot in physical units): the moment that sets the
+    /// injection of multiplicative driving (p = 2δ).
+    pub power_moment: Option<(f64, Vec<f64>)>,
 }
 
 /// What a replica records of its spins at each snapshot (PHYSICS.md §6):
@@ -87,6 +92,7 @@ impl Recorder {
             collisions_per_particle: Vec::new(),
             time: Vec::new(),
             dissipated: Vec::new(),
+            injected: Vec::new(),
             temperature: Vec::new(),
             ln_temperature: Vec::new(),
             a2: Vec::new(),
@@ -96,7 +102,14 @@ impl Recorder {
             counters: Counters::default(),
             tails: None,
             spins: None,
+            power_moment: None,
         }
+    }
+
+    /// Also record ⟨|u|^p⟩ at every snapshot.
+    pub fn with_power_moment(mut self, p: f64) -> Self {
+        self.power_moment = Some((p, Vec::new()));
+        self
     }
 
     /// Also record the spin statistics (d_rot spin components of inertia q).
@@ -163,9 +176,19 @@ impl Recorder {
         self.collisions_per_particle.push(2.0 * snap.counters.collisions as f64 / nf);
         self.time.push(snap.time);
         self.dissipated.push(snap.counters.dissipated / nf);
+        self.injected.push(snap.counters.injected / nf);
         self.counters = snap.counters;
         if let Some(t) = self.tails.as_mut() {
             t.record(snap.velocity, &mean, to_c, snap.restitution);
+        }
+        if let Some((p, series)) = self.power_moment.as_mut() {
+            let half = 0.5 * *p;
+            let sum: f64 = snap
+                .velocity
+                .iter()
+                .map(|v| libm::pow((0..D).map(|k| (v[k] - mean[k]) * (v[k] - mean[k])).sum::<f64>(), half))
+                .sum();
+            series.push(libm::exp(*p * snap.log_scale) * sum / nf);
         }
         if let Some(sp) = self.spins.as_mut() {
             let dr = sp.spin_dimension;
@@ -240,6 +263,17 @@ pub fn a11(recorders: &[Recorder], window: usize) -> Estimate {
 pub fn sliding_fraction(recorders: &[Recorder], window: usize) -> Estimate {
     let sliding = increments(recorders, |r| r.spins.as_ref().map_or_else(Vec::new, |s| s.sliding_per_particle.clone()));
     ratio_estimate(&sliding, &increments(recorders, |r| r.collisions_per_particle.clone()), window)
+}
+
+/// Energy injected by the forcing's kicks per particle per unit time, measured from
+/// the kicks (multiplicative driving).
+pub fn injection_rate(recorders: &[Recorder], window: usize) -> Estimate {
+    ratio_estimate(&increments(recorders, |r| r.injected.clone()), &increments(recorders, |r| r.time.clone()), window)
+}
+
+/// ⟨|u|^p⟩ of the snapshots (see `Recorder::with_power_moment`).
+pub fn power_moment(recorders: &[Recorder], window: usize) -> Estimate {
+    estimate_with_window(&sampled(recorders, |r| &r.power_moment.as_ref().expect("recorded").1), window)
 }
 
 /// Energy lost in collisions per particle per unit time: Σ ΔE / Σ Δt over the

@@ -57,6 +57,30 @@ pub fn stationary_temperature(strength: f64, alpha: f64, d: usize, density: f64,
     libm::pow(2.0 * strength / (density * reduced_cooling_rate(alpha, d, a2)), 2.0 / 3.0)
 }
 
+/// Stationary temperature of multiplicative driving D(v) = D0|v|^(2δ) in the
+/// Maxwellian approximation (derived from PHYSICS.md §5–6): the injection
+/// d·D0⟨|v|^(2δ)⟩, with ⟨|v|^(2δ)⟩ = (2T)^δ Γ(d/2 + δ)/Γ(d/2) for a Maxwellian,
+/// balances the dissipation (d/2)c_d(1−α²)nσ^(d−1)T^(3/2), so
+/// T^(3/2 − δ) = 2^(1+δ) D0 Γ(d/2+δ)/Γ(d/2) / (c_d(1−α²)nσ^(d−1)).
+/// None for 2δ ≥ 3 (no steady state) or α = 1 (nothing dissipates). δ = 0 is the
+/// white-noise T_st with a2 = 0.
+pub fn multiplicative_stationary_temperature(strength: f64, delta: f64, alpha: f64, d: usize, density: f64) -> Option<f64> {
+    if 2.0 * delta >= 3.0 || alpha >= 1.0 {
+        return None;
+    }
+    let df = d as f64;
+    let moment = gamma(df / 2.0 + delta) / gamma(df / 2.0);
+    let t = libm::pow(2.0, 1.0 + delta) * strength * moment / (reduced_cooling_rate(alpha, d, 0.0) * density);
+    Some(libm::pow(t, 1.0 / (1.5 - delta)))
+}
+
+/// The exponent m of the multiplicative-driving tail ln P ~ −v^m, m = (3 − 2δ)/2,
+/// from the fast-particle balance D0 v^(2δ) P'' ≈ nβ_d v P (derived in
+/// `forcing::multiplicative`; PHYSICS.md §5 marks it unverified).
+pub fn multiplicative_tail_exponent(delta: f64) -> f64 {
+    (3.0 - 2.0 * delta) / 2.0
+}
+
 /// Collision frequency per particle, ν = [2π^((d−1)/2)/Γ(d/2)] nσ^(d−1)√T (1 − a2/16)
 /// (PHYSICS.md §6, derived; the Maxwellian value for a2 = 0).
 pub fn collision_frequency(temperature: f64, d: usize, density: f64, a2: f64) -> f64 {
@@ -214,6 +238,23 @@ mod tests {
         assert!((roots[0] - 3.43).abs() < 0.01 && (roots[1] - 6.94).abs() < 0.01);
         let mean_square = mean(&|a| a * a);
         assert!((f(4.0) - (1.0 + mean_square) / 2.0).abs() < 1e-9);
+    }
+
+    /// δ = 0 reduces the multiplicative T_st to the white-noise one (a2 = 0), and the
+    /// Maxwellian balance holds at δ = 0.6 (injection = dissipation).
+    #[test]
+    fn multiplicative_temperature() {
+        for d in 1..=3 {
+            let a = multiplicative_stationary_temperature(0.7, 0.0, 0.8, d, 1.3).unwrap();
+            assert!((a - stationary_temperature(0.7, 0.8, d, 1.3, 0.0)).abs() < 1e-12 * a);
+            let (delta, df) = (0.6, d as f64);
+            let t = multiplicative_stationary_temperature(0.7, delta, 0.8, d, 1.3).unwrap();
+            let injection = df * 0.7 * libm::pow(2.0 * t, delta) * gamma(df / 2.0 + delta) / gamma(df / 2.0);
+            let dissipation = df / 2.0 * reduced_cooling_rate(0.8, d, 0.0) * 1.3 * libm::pow(t, 1.5);
+            assert!((injection - dissipation).abs() < 1e-12 * injection);
+        }
+        assert!(multiplicative_stationary_temperature(1.0, 1.5, 0.8, 2, 1.0).is_none());
+        assert_eq!(multiplicative_tail_exponent(0.6), 0.9);
     }
 
     /// ζ0/ν = (1−α²)/d for a Maxwellian, independently of the constants' forms.
