@@ -8,7 +8,7 @@
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
 use granular::collision::{CollisionRule, Constant, Rough, Walton};
 use granular::engine::{Engine, EngineConfig};
-use granular::forcing::{Forcing, FreeCooling, WhiteNoise};
+use granular::forcing::{Forcing, FreeCooling, Multiplicative, WhiteNoise};
 use granular::geometry::{Dim, Geometry, ImpactSampler, Rotation};
 use granular::rng::{self, replica_stream, Stream};
 use std::time::{Duration, Instant};
@@ -76,6 +76,14 @@ fn engines(c: &mut Criterion) {
     bench_engine::<_, _, 3>(c, "rough_white_3d", rough(3), noise, t_st(3));
     let walton = Walton { alpha_n: 0.7, beta0: 0.5, friction: 0.5, q: 0.5 };
     bench_engine::<_, _, 2>(c, "walton_white_2d", walton, noise, t_st(2));
+    // The paper's multiplicative case (α = 0.9, δ = 0.6, step 0.02 as the scene's
+    // default), against the white noise at the same α.
+    let (alpha, delta) = (0.9, 0.6);
+    let t = granular::theory::multiplicative_stationary_temperature(1.0, delta, alpha, 2, 1.0).unwrap();
+    let substep = 0.02 / granular::theory::collision_frequency(t, 2, 1.0, 0.0);
+    bench_engine::<_, _, 2>(c, "multiplicative_2d", Constant { alpha }, Multiplicative { strength: 1.0, delta, substep }, t);
+    let t_white = granular::theory::stationary_temperature(1.0, alpha, 2, 1.0, granular::theory::a2_heated(alpha, 2));
+    bench_engine::<_, _, 2>(c, "constant_white_2d_alpha_0_9", Constant { alpha }, noise, t_white);
 }
 
 /// The minimal loop of PHYSICS.md §8 in 2D: strict majorant 2·max|v| (raised when a

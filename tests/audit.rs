@@ -1,7 +1,7 @@
 //! The claims audit as a user meets it: the shipped claim files cover every claim
 //! of PHYSICS.md §7 and validate at both budgets; `granular audit --json` keeps its
-//! contract and does not depend on the thread count; a model this build lacks is
-//! `not implemented`; bad claim files exit with status 2 and one line naming the
+//! contract and does not depend on the thread count; every claim's model exists
+//! (none is `not implemented`); bad claim files exit with status 2 and one line naming the
 //! file and the key, before anything runs or is written.
 
 use granular::audit::claim::{load_dir, Plan};
@@ -80,6 +80,7 @@ dimension = 2
 particles = 100
 collision = { rule = "constant", alpha = 0.9 }
 forcing = { kind = "multiplicative", strength = 1.0, delta = 0.6 }
+sampling = { warmup = 2.0, samples = 20 }
 "#;
 
 fn claims_dir(name: &str, files: &[(&str, &str)]) -> PathBuf {
@@ -108,8 +109,8 @@ fn shipped_claims_cover_every_claim_and_validate() {
             .map(|c| c.spec.id.as_str())
             .collect();
         println!("{} claims at the {} budget; not implemented: {missing:?}", claims.len(), budget.name());
-        // Exactly the model this build lacks: multiplicative driving.
-        assert_eq!(missing, ["multiplicative-driving"], "{missing:?}");
+        // Every model of the paper exists in this build.
+        assert!(missing.is_empty(), "{missing:?}");
     }
 }
 
@@ -135,8 +136,7 @@ fn audit_json_contract_and_thread_independence() {
         assert!(["supported", "contradicted", "inconclusive", "not implemented"].contains(&v), "{v}");
     }
     assert_eq!(claims[0]["id"], "small");
-    assert_eq!(claims[1]["verdict"], "not implemented");
-    assert!(claims[1]["checks"][0]["missing_model"].as_str().unwrap().contains("multiplicative"));
+    assert_eq!(claims[1]["id"], "multiplicative");
     // The crossing has a value and an error; results do not depend on the threads.
     let crossing = &claims[0]["checks"][1]["values"][0];
     assert!(crossing["mean"].as_f64().is_some_and(f64::is_finite) && crossing["stderr"].as_f64().is_some_and(|s| s > 0.0), "{crossing}");
@@ -150,7 +150,7 @@ fn audit_json_contract_and_thread_independence() {
         assert!(out1.join(f).is_file(), "{f} not written");
     }
     let md = std::fs::read_to_string(out1.join("audit.md")).unwrap();
-    assert!(md.contains("| 8 | [multiplicative]") && md.contains("not implemented"), "{md}");
+    assert!(md.contains("| 8 | [multiplicative]"), "{md}");
     for f in claims[0]["figures"].as_array().unwrap() {
         assert!(out1.join(f.as_str().unwrap()).is_file(), "figure {f} missing");
     }
