@@ -81,7 +81,7 @@ fn engines(c: &mut Criterion) {
     let (alpha, delta) = (0.9, 0.6);
     let t = granular::theory::multiplicative_stationary_temperature(1.0, delta, alpha, 2, 1.0).unwrap();
     let substep = 0.02 / granular::theory::collision_frequency(t, 2, 1.0, 0.0);
-    bench_engine::<_, _, 2>(c, "multiplicative_2d", Constant { alpha }, Multiplicative { strength: 1.0, delta, substep }, t);
+    bench_engine::<_, _, 2>(c, "multiplicative_2d", Constant { alpha }, Multiplicative::new(1.0, delta, substep), t);
     let t_white = granular::theory::stationary_temperature(1.0, alpha, 2, 1.0, granular::theory::a2_heated(alpha, 2));
     bench_engine::<_, _, 2>(c, "constant_white_2d_alpha_0_9", Constant { alpha }, noise, t_white);
 }

@@ -91,7 +91,7 @@ where
         ForcingSpec::WhiteNoise { .. } => run_model::<_, _, D>(scene, rule, white_noise(scene), progress),
         ForcingSpec::Multiplicative { strength, delta, step } => {
             let substep = step / theory::collision_frequency(reference_temperature(scene), D, scene.density, 0.0);
-            run_model::<_, _, D>(scene, rule, Multiplicative { strength: *strength, delta: *delta, substep }, progress)
+            run_model::<_, _, D>(scene, rule, Multiplicative::new(*strength, *delta, substep), progress)
         }
     }
 }

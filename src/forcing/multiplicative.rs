@@ -8,20 +8,26 @@
 //!
 //! **Scheme.** Lazy, per particle, as the white noise: when a particle takes part in
 //! a candidate (or a snapshot), the interval Δt since its last update is covered by
-//! k = ⌈Δt/h⌉ equal Euler–Maruyama sub-steps of Δt/k ≤ h, each
-//! v ← v + √(2D0|v|^(2δ)Δt/k)·ξ with ξ a fresh standard Gaussian vector. The
+//! k = ⌈Δt/h⌉ equal sub-steps of Δt/k ≤ h of the simplified weak Euler scheme
+//! (Kloeden & Platen, *Numerical Solution of SDEs*, 1992, §14.1): each component
+//! v_a ← v_a ± √(2D0|v|^(2δ)Δt/k), the sign a fair coin (one random bit). Two-point
+//! increments have the mean, variance and third moment of a Gaussian one, which is
+//! all weak order 1 needs, and cost a bit instead of a Gaussian: at step = 0.02 there
+//! are about 2/step = 100 sub-steps per collision, so the cost of a sub-step is the
+//! cost of the scheme. |v|^δ comes from [`PowerTable`] (relative error < 2·10⁻⁹,
+//! far below the O(step) error). The
 //! sub-step h = `step`/ν is a fixed fraction of the mean time between two
 //! collisions of a particle, ν the Maxwellian collision frequency at the scene's
 //! reference temperature ([`crate::theory::multiplicative_stationary_temperature`]
 //! for a steady state, the initial temperature otherwise). Why it is consistent:
 //! between collisions each particle obeys its own SDE, independent of the others,
-//! and Euler–Maruyama converges weakly at order 1 for smooth coefficients with
-//! moments of all orders, so every observable carries an error O(h) (O(step)),
+//! and the scheme converges weakly at order 1 for smooth coefficients with moments
+//! of all orders, so every observable carries an error O(h) (O(step)),
 //! which `granular converge --ladder step` measures and extrapolates to step → 0.
 //! Collisions happen at the touch times, where the particle is up to date, so the
 //! interleaving of collisions and noise is exact. At δ = 0 the amplitude is
-//! constant and the k Gaussian increments add up to exactly N(0, 2D0Δt): the scheme
-//! is then exact, and agrees in law with `white-noise`.
+//! constant and the increment over Δt is drawn at once as the exact N(0, 2D0Δt):
+//! the scheme is then exact, and draws what `white-noise` draws.
 //!
 //! **The majorant.** Kicks move particles between the engine's majorant refreshes
 //! as white noise does; an exceedance is counted and raises the bound, as there.
@@ -37,8 +43,10 @@
 
 use super::Forcing;
 use crate::rng::{self, Stream};
+use rand::RngCore;
+use std::sync::Arc;
 
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct Multiplicative {
     /// D0.
     pub strength: f64,
@@ -46,6 +54,14 @@ pub struct Multiplicative {
     pub delta: f64,
     /// The largest sub-step h, in physical time.
     pub substep: f64,
+    /// |v|^δ = (|v|²)^(δ/2), tabulated.
+    power: Arc<PowerTable>,
+}
+
+impl Multiplicative {
+    pub fn new(strength: f64, delta: f64, substep: f64) -> Self {
+        Multiplicative { strength, delta, substep, power: Arc::new(PowerTable::new(0.5 * delta)) }
+    }
 }
 
 impl Forcing for Multiplicative {
@@ -58,22 +74,31 @@ impl Forcing for Multiplicative {
         if dt <= 0.0 {
             return;
         }
-        // δ = 0: the amplitude is constant and the sub-steps' Gaussians add up to one
-        // N(0, 2D0Δt) exactly: draw it at once (the same draws as `white-noise`).
-        let k = if self.delta == 0.0 { 1.0 } else { (dt / self.substep).ceil().max(1.0) };
-        let scale = (2.0 * self.strength * dt / k).sqrt();
-        let half_power = 0.5 * self.delta;
-        for _ in 0..k as u64 {
-            let amplitude = if self.delta == 0.0 {
-                scale
-            } else {
-                // |v|^δ = exp((δ/2) ln|v|²): libm's exp and log, a third of the cost of
-                // its pow.
-                let v2: f64 = velocity.iter().map(|x| x * x).sum();
-                scale * libm::exp(half_power * libm::log(v2))
-            };
+        if self.delta == 0.0 {
+            // The amplitude is constant: the exact N(0, 2D0Δt) at once (the draws of
+            // `white-noise`).
+            let amplitude = (2.0 * self.strength * dt).sqrt();
             for v in velocity.iter_mut() {
                 *v += amplitude * rng::normal(rng);
+            }
+            return;
+        }
+        let k = (dt / self.substep).ceil().max(1.0) as u64;
+        let scale = (2.0 * self.strength * dt / k as f64).sqrt();
+        let mut bits = rng.next_u64();
+        let mut left = 64u32;
+        for _ in 0..k {
+            let v2: f64 = velocity.iter().map(|x| x * x).sum();
+            let amplitude = scale * self.power.of(v2);
+            for v in velocity.iter_mut() {
+                if left == 0 {
+                    bits = rng.next_u64();
+                    left = 64;
+                }
+                // ±amplitude: the two-point increment of the simplified weak Euler scheme.
+                *v += if bits & 1 == 1 { amplitude } else { -amplitude };
+                bits >>= 1;
+                left -= 1;
             }
         }
     }
@@ -82,6 +107,44 @@ impl Forcing for Multiplicative {
     /// counts the energy of every kick), so there is no a-priori value.
     fn injection_rate(&self, _dimension: usize, _inertia: f64) -> f64 {
         f64::NAN
+    }
+}
+
+/// x^p for x ≥ 0 and a fixed p from two tables built with `libm` (transcendental
+/// maths stays in libm): with x = m·2^e, m ∈ [1, 2), x^p = m^p·2^(ep); 2^(ep) is
+/// tabulated for every normal exponent e and m^p at 4096 points with linear
+/// interpolation between them, whose relative error is at most
+/// (1/4096)²·p(1−p)/8 ≤ 1.9·10⁻⁹ for 0 ≤ p ≤ 1 (|f''/f| = p(1−p)/m² ≤ p(1−p)). A
+/// subnormal x falls back to libm.
+#[derive(Clone, Debug)]
+pub struct PowerTable {
+    p: f64,
+    mantissa: Vec<f64>,
+    exponent: Vec<f64>,
+}
+
+const MANTISSA_BITS: u32 = 12;
+
+impl PowerTable {
+    pub fn new(p: f64) -> Self {
+        let m = 1usize << MANTISSA_BITS;
+        let mantissa = (0..=m).map(|k| libm::pow(1.0 + k as f64 / m as f64, p)).collect();
+        let exponent = (0..2047).map(|e| libm::pow(2.0, (e as f64 - 1023.0) * p)).collect();
+        PowerTable { p, mantissa, exponent }
+    }
+
+    #[inline(always)]
+    pub fn of(&self, x: f64) -> f64 {
+        let bits = x.to_bits();
+        let biased = ((bits >> 52) & 0x7ff) as usize;
+        if biased == 0 || biased == 0x7ff {
+            return if x == 0.0 { 0.0 } else { libm::pow(x, self.p) };
+        }
+        let fraction = bits & ((1u64 << 52) - 1);
+        let index = (fraction >> (52 - MANTISSA_BITS)) as usize;
+        let rest = (fraction & ((1u64 << (52 - MANTISSA_BITS)) - 1)) as f64 * (1.0 / (1u64 << (52 - MANTISSA_BITS)) as f64);
+        let (a, b) = (self.mantissa[index], self.mantissa[index + 1]);
+        (a + (b - a) * rest) * self.exponent[biased]
     }
 }
 
@@ -94,8 +157,8 @@ mod tests {
     /// whatever the number of sub-steps (5σ, stderr √(2/n) of the variance); 23
     /// sub-steps at δ = 10⁻¹² (where |v|^δ = 1 to 10⁻¹¹).
     #[test]
-    fn exact_at_delta_zero() {
-        let f = Multiplicative { strength: 0.7, delta: 1e-12, substep: 0.013 };
+    fn variance_at_small_delta() {
+        let f = Multiplicative::new(0.7, 1e-12, 0.013);
         let (dt, n) = (0.3, 200_000);
         let mut rng = replica_stream(12, 0);
         let mut s = 0.0;
@@ -114,7 +177,7 @@ mod tests {
     /// amplitude is taken before the kick): checked at 5σ in 2D.
     #[test]
     fn ito_mean_energy_gain() {
-        let f = Multiplicative { strength: 0.4, delta: 0.6, substep: 0.05 };
+        let f = Multiplicative::new(0.4, 0.6, 0.05);
         let v0 = [1.3, -0.4];
         let v2 = v0[0] * v0[0] + v0[1] * v0[1];
         let expect = 2.0 * 2.0 * 0.4 * libm::pow(v2, 0.6) * 0.05;
@@ -132,5 +195,33 @@ mod tests {
         let se = ((s2 / n as f64 - mean * mean) / n as f64).sqrt();
         println!("Itô gain {mean:.6} ± {se:.6} (expect {expect:.6})");
         assert!((mean - expect).abs() < 5.0 * se);
+    }
+
+    /// The table against libm's pow over 40 decades and several p: relative error
+    /// within the bound (1/4096)²·p(1−p)/8 of its doc comment (plus rounding), 0 at 0.
+    #[test]
+    fn power_table_accuracy() {
+        for p in [0.05, 0.3, 0.5, 0.7] {
+            let t = PowerTable::new(p);
+            let mut worst: f64 = 0.0;
+            for k in 0..100_000 {
+                let x = libm::exp(-46.0 + 92.0 * k as f64 / 100_000.0);
+                worst = worst.max((t.of(x) / libm::pow(x, p) - 1.0).abs());
+            }
+            let bound = p * (1.0 - p) / (8.0 * 4096.0 * 4096.0) + 1e-15;
+            println!("p = {p}: largest relative error {worst:.2e} (bound {bound:.2e})");
+            assert!(worst <= bound);
+            assert_eq!(t.of(0.0), 0.0);
+        }
+    }
+
+    /// At δ = 0 one exact Gaussian per component: the same draws as white noise.
+    #[test]
+    fn delta_zero_draws_what_white_noise_draws() {
+        let (mut a, mut b) = ([0.3, -0.2], [0.3, -0.2]);
+        let (mut r1, mut r2) = (replica_stream(3, 0), replica_stream(3, 0));
+        Multiplicative::new(0.9, 0.0, 0.01).advance(&mut a, 0.37, &mut r1);
+        super::super::WhiteNoise::translational(0.9).advance(&mut b, 0.37, &mut r2);
+        assert_eq!(a, b);
     }
 }
