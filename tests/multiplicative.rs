@@ -119,3 +119,33 @@ fn runaway_is_reported() {
     assert_eq!(stderr.lines().count(), 1);
     assert!(!out_dir.join("report.json").exists());
 }
+
+/// The tail. The fast-particle balance D0 v^(2δ) P'' ≈ nβ_d v P gives
+/// ln P ~ −v^m with m = (3 − 2δ)/2 far out (forcing::multiplicative), 0.9 at δ = 0.6:
+/// fatter than the core's Gaussian (2) and than the white noise's 3/2. What can be
+/// asserted at reachable depths is the direction: the local exponent of −ln P(c_x)
+/// falls with depth, from near 2 at the core towards m; the measured local exponent
+/// over the deepest decade is printed beside m as a finding (the asymptote lies far
+/// beyond any histogram).
+#[test]
+fn tail_exponent_falls_towards_the_balance_estimate() {
+    let mut scene = multiplicative(2, 0.9, 0.6, 0.02, (20_000, 4, 600), 30);
+    scene.sampling.c_max = 8.0;
+    scene.sampling.bins = 160;
+    let r = run(&scene);
+    let h = &r.histograms["c_x"];
+    let fit = |lo: f64, hi: f64| granular::observe::tails::stretched_exponent(h, lo, hi);
+    let (shallow, _, _) = fit(1e-2, 0.5).expect("the core is always resolved");
+    let (deep, bins, deepest) = fit(1e-5, 1e-3).expect("three decades down at this budget");
+    let m = granular::theory::multiplicative_tail_exponent(0.6);
+    println!(
+        "FINDING δ = 0.6, α = 0.9: local exponent {:.3} ± {:.3} over 10⁻²–0.5 P(0), {:.3} ± {:.3} over 10⁻⁵–10⁻³ ({bins} bins, down to {deepest:.1e}); balance estimate for the far tail m = (3 − 2δ)/2 = {m}",
+        shallow.mean, shallow.stderr, deep.mean, deep.stderr
+    );
+    let se = (shallow.stderr.powi(2) + deep.stderr.powi(2)).sqrt();
+    let drop = shallow.mean - deep.mean;
+    let pass = drop > 3.0 * se;
+    println!("{} local exponent falls with depth: shallow − deep = {drop:.4} ± {se:.4}, required > 3σ = {:.4}", if pass { "PASS" } else { "FAIL" }, 3.0 * se);
+    assert!(pass);
+    assert!(deep.mean > m, "the local exponent is already below the asymptotic {m}: {}", deep.mean);
+}
