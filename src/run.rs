@@ -105,12 +105,16 @@ fn white_noise(scene: &Scene) -> WhiteNoise {
 /// The temperature that sets the sub-step of multiplicative driving: the Maxwellian
 /// steady state of the constant rule where it exists, else the initial temperature.
 pub fn reference_temperature(scene: &Scene) -> f64 {
+    multiplicative_steady_temperature(scene).unwrap_or_else(|| initial_temperature(scene))
+}
+
+/// The Maxwellian steady state of multiplicative driving with the constant rule.
+fn multiplicative_steady_temperature(scene: &Scene) -> Option<f64> {
     match (&scene.collision, &scene.forcing) {
         (CollisionSpec::Constant { alpha }, ForcingSpec::Multiplicative { strength, delta, .. }) => {
             theory::multiplicative_stationary_temperature(*strength, *delta, *alpha, scene.dimension, scene.density)
-                .unwrap_or_else(|| initial_temperature(scene))
         }
-        _ => initial_temperature(scene),
+        _ => None,
     }
 }
 
@@ -245,12 +249,7 @@ pub fn initial_temperature(scene: &Scene) -> f64 {
             let m = theory::RoughMaxwellian::new(scene.dimension, *alpha_n, *alpha_t, scene.collision.inertia(scene.dimension));
             m.stationary_temperature(strength, scene.density).unwrap_or(1.0)
         }
-        _ => match (&scene.collision, &scene.forcing) {
-            (CollisionSpec::Constant { alpha }, ForcingSpec::Multiplicative { strength, delta, .. }) => {
-                theory::multiplicative_stationary_temperature(*strength, *delta, *alpha, scene.dimension, scene.density).unwrap_or(1.0)
-            }
-            _ => 1.0,
-        },
+        _ => multiplicative_steady_temperature(scene).unwrap_or(1.0),
     }
 }
 
@@ -465,11 +464,9 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
     // Spins that collisions never touch (α_t = −1; Walton with β0 = −1 or μ = 0) and
     // no noise drives keep their initial values: their series are constant in time,
     // and their errors are the scatter of the initial spins between replicas.
-    let frozen_spins = match &scene.collision {
-        CollisionSpec::Rough { alpha_t, .. } => *alpha_t == -1.0,
-        CollisionSpec::Walton { beta0, friction, .. } => *beta0 == -1.0 || *friction == 0.0,
-        _ => false,
-    } && scene.forcing.white_noise().is_none_or(|(_, rotational)| rotational == 0.0);
+    let frozen_spins = scene.collision.has_spin()
+        && scene.collision.spins_decoupled()
+        && scene.forcing.white_noise().is_none_or(|(_, rotational)| rotational == 0.0);
     let rotational = ["temperature_rotational", "a2_rotational", "a11"];
     if frozen_spins {
         warnings.push("the collisions never change the spins (no tangential impulse) and no noise drives them: the rotational observables describe the initial spins, and their errors are the scatter between replicas".into());
@@ -483,14 +480,8 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
             ));
         }
     }
-    let elastic = match &scene.collision {
-        CollisionSpec::Constant { alpha } => *alpha == 1.0,
-        CollisionSpec::Rough { alpha_n, alpha_t, .. } => *alpha_n == 1.0 && alpha_t.abs() == 1.0,
-        CollisionSpec::Walton { alpha_n, beta0, friction, .. } => *alpha_n == 1.0 && (*beta0 == -1.0 || *friction == 0.0),
-        _ => false,
-    };
-    if elastic && matches!(scene.forcing, ForcingSpec::WhiteNoise { .. } | ForcingSpec::Multiplicative { .. }) {
-        warnings.push("elastic collisions with white noise: nothing dissipates, so there is no steady state; the energy grows linearly in time and time averages describe no state".into());
+    if scene.collision.elastic() && !matches!(scene.forcing, ForcingSpec::None {}) {
+        warnings.push("elastic collisions with a forcing: nothing dissipates, so there is no steady state; the energy grows without bound (as 2Dt for white noise) and time averages describe no state".into());
     }
     Report {
         scene: scene.clone(),

@@ -88,6 +88,26 @@ impl CollisionSpec {
         matches!(self, CollisionSpec::Rough { .. } | CollisionSpec::Walton { .. })
     }
 
+    /// Whether collisions leave the spins alone (no tangential impulse ever): rough at
+    /// α_t = −1, Walton at β0 = −1 or without friction; smooth rules trivially.
+    pub fn spins_decoupled(&self) -> bool {
+        match self {
+            CollisionSpec::Rough { alpha_t, .. } => *alpha_t == -1.0,
+            CollisionSpec::Walton { beta0, friction, .. } => *beta0 == -1.0 || *friction == 0.0,
+            _ => true,
+        }
+    }
+
+    /// Whether no collision dissipates energy.
+    pub fn elastic(&self) -> bool {
+        match self {
+            CollisionSpec::Constant { alpha } => *alpha == 1.0,
+            CollisionSpec::Rough { alpha_n, alpha_t, .. } => *alpha_n == 1.0 && (alpha_t.abs() == 1.0),
+            CollisionSpec::Walton { alpha_n, .. } => *alpha_n == 1.0 && self.spins_decoupled(),
+            CollisionSpec::Random { .. } | CollisionSpec::Correlated { .. } => false,
+        }
+    }
+
     /// The reduced moment of inertia q = I/(m a²) in dimension d (0 for smooth rules).
     pub fn inertia(&self, dimension: usize) -> f64 {
         match self {

@@ -378,7 +378,9 @@ where
                 log.record(outcome.restitution, outcome.reduced_speed);
             }
             dissipated -= outcome.delta_energy * scale2;
-            counters.sliding += outcome.sliding as u64;
+            if R::HAS_SPIN {
+                counters.sliding += outcome.sliding as u64;
+            }
             collisions += 1;
         }
         if untimed > 0 {
