@@ -25,6 +25,7 @@
 //! replica order.
 
 pub mod audit;
+pub mod checkpoint_file;
 pub mod collision;
 pub mod converge;
 pub mod engine;
@@ -40,6 +41,7 @@ pub mod run;
 pub mod scene;
 pub mod special;
 pub mod theory;
+pub mod units;
 pub mod verification;
 
 pub use error::InputError;

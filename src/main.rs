@@ -20,8 +20,18 @@ struct Cli {
 enum Command {
     /// Run a scene and print its observables (or its JSON report with --json).
     Run {
-        #[command(flatten)]
-        scene: SceneArgs,
+        /// The scene file (TOML); optional with --resume (the checkpoint holds it).
+        #[arg(required_unless_present = "resume")]
+        scene: Option<PathBuf>,
+        /// Override a key, e.g. --set collision.alpha=0.7 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Override the seed.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Override the number of replicas.
+        #[arg(long)]
+        replicas: Option<usize>,
         /// Worker threads (default: all cores). Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
@@ -31,6 +41,17 @@ enum Command {
         /// Also write report.json and summary.txt into this directory (atomically).
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+        /// Save the whole state of the run to FILE (atomically) every --every
+        /// seconds and on SIGINT/SIGTERM (then exit with status 130/143).
+        #[arg(long, value_name = "FILE")]
+        checkpoint: Option<PathBuf>,
+        /// Seconds between checkpoints.
+        #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
+        every: f64,
+        /// Continue the run saved in FILE (and keep checkpointing into it, or into
+        /// --checkpoint): the report is bit-identical to an uninterrupted run's.
+        #[arg(long, value_name = "FILE")]
+        resume: Option<PathBuf>,
     },
     /// Error against run time: a ladder of budgets (fewer snapshots, fewer particles)
     /// for one observable, the fitted error exponent and the N → ∞ extrapolation.
@@ -356,35 +377,155 @@ fn execute(command: Command) -> Result<(), InputError> {
             }
             Ok(())
         }
-        Command::Run { scene, threads, json, out } => {
-            let s = scene.load()?;
-            let pool = thread_pool(threads)?;
-            if let Some(dir) = &out {
-                std::fs::create_dir_all(dir).map_err(|e| {
-                    InputError::new(dir.display().to_string(), "", format!("cannot create the output directory: {e}"))
-                })?;
-            }
-            let total = s.replicas as f64 * (s.sampling.warmup + s.sampling.samples as f64 * s.sampling.interval);
-            let bar = LateBar::new(total);
-            let report = pool.install(|| run::try_run(&s, &|cpp| bar.advance(cpp)));
-            let report = report?;
-            bar.finish();
-            let text = serde_json::to_string_pretty(&report).expect("reports serialise");
-            if let Some(dir) = &out {
-                granular::output::write_all_atomic(&[
-                    (dir.join("report.json"), text.clone().into_bytes()),
-                    (dir.join("summary.txt"), report.summary().into_bytes()),
-                ])
-                .map_err(|e| InputError::new(dir.display().to_string(), "", format!("cannot write: {e}")))?;
-            }
-            if json {
-                println!("{text}");
-            } else {
-                print!("{}", report.summary());
-            }
-            Ok(())
+        Command::Run { scene, set, seed, replicas, threads, json, out, checkpoint, every, resume } => {
+            let args = scene.map(|scene| SceneArgs { scene, set, seed, replicas });
+            run_command(args, threads, json, out, checkpoint, every, resume)
         }
     }
+}
+
+/// `granular run`: a scene (or a checkpoint to resume) to a report, with optional
+/// periodic checkpoints and a clean stop on SIGINT/SIGTERM.
+fn run_command(
+    args: Option<SceneArgs>,
+    threads: Option<usize>,
+    json: bool,
+    out: Option<PathBuf>,
+    checkpoint: Option<PathBuf>,
+    every: f64,
+    resume: Option<PathBuf>,
+) -> Result<(), InputError> {
+    use granular::checkpoint_file::RunCheckpoint;
+    use std::sync::Mutex;
+    if !(every.is_finite() && every > 0.0) {
+        return Err(InputError::new("--every", every.to_string(), "must be a positive number of seconds"));
+    }
+    let resumed = resume.as_deref().map(RunCheckpoint::read).transpose()?;
+    let s = match (&args, &resumed) {
+        (Some(a), Some(r)) => {
+            let s = a.load()?;
+            let same = serde_json::to_string(&s).ok() == serde_json::to_string(&r.scene).ok();
+            if !same {
+                return Err(InputError::new(
+                    resume.as_ref().expect("resuming").display().to_string(),
+                    "",
+                    format!("the checkpoint is of another scene ({:?}), not of {} with these overrides", r.scene.name, a.scene.display()),
+                ));
+            }
+            s
+        }
+        (Some(a), None) => a.load()?,
+        (None, Some(r)) => r.scene.clone(),
+        (None, None) => unreachable!("clap requires a scene or --resume"),
+    };
+    let pool = thread_pool(threads)?;
+    if let Some(dir) = &out {
+        ensure_writable_dir(dir)?;
+    }
+    let checkpoint = checkpoint.or_else(|| resume.clone());
+    let states: Vec<Option<run::ReplicaState>> = {
+        let mut v = vec![None; s.replicas];
+        for r in resumed.map(|r| r.replicas).unwrap_or_default() {
+            let slot = r.replica;
+            v[slot] = Some(r);
+        }
+        v
+    };
+    let done_cpp: f64 = states.iter().flatten().map(|r| 2.0 * r.engine.counters.collisions as f64 / s.particles as f64).sum();
+    let resume_states: Vec<run::ReplicaState> = states.iter().flatten().cloned().collect();
+    let shared = Mutex::new((states, Instant::now()));
+    let write_checkpoint = |states: &[Option<run::ReplicaState>]| -> Result<(), InputError> {
+        let Some(path) = &checkpoint else { return Ok(()) };
+        let file = RunCheckpoint { scene: s.clone(), replicas: states.iter().flatten().cloned().collect() };
+        file.write(path).map_err(|e| InputError::new(path.display().to_string(), "", format!("cannot write the checkpoint: {e}")))
+    };
+    // A checkpoint that cannot be written fails now, not after an hour.
+    write_checkpoint(&shared.lock().expect("not poisoned").0)?;
+    let write_error: Mutex<Option<InputError>> = Mutex::new(None);
+    let save = |state: run::ReplicaState| {
+        let mut guard = shared.lock().expect("not poisoned");
+        let slot = state.replica;
+        guard.0[slot] = Some(state);
+        if guard.1.elapsed().as_secs_f64() >= 0.5 * every {
+            if let Err(e) = write_checkpoint(&guard.0) {
+                write_error.lock().expect("not poisoned").get_or_insert(e);
+            }
+            guard.1 = Instant::now();
+        }
+    };
+    if checkpoint.is_some() {
+        install_stop_handlers();
+    }
+    let control = run::Control {
+        every: Duration::from_secs_f64(0.5 * every),
+        stop: &STOP,
+        save: &save,
+        resume: resume_states,
+    };
+    let total = s.replicas as f64 * (s.sampling.warmup + s.sampling.samples as f64 * s.sampling.interval);
+    let bar = LateBar::new(total);
+    bar.advance_silently(done_cpp);
+    let outcome = pool.install(|| run::execute(&s, &|cpp| bar.advance(cpp), checkpoint.is_some().then_some(&control)));
+    bar.finish();
+    let outcome = outcome?;
+    if checkpoint.is_some() {
+        write_checkpoint(&shared.lock().expect("not poisoned").0)?;
+    }
+    if let Some(e) = write_error.into_inner().expect("not poisoned") {
+        return Err(e);
+    }
+    let interrupted = outcome.stopped.as_ref().is_some_and(|e| e.status == 130 || e.status == 143);
+    if let (Some(report), false) = (&outcome.report, interrupted) {
+        let text = serde_json::to_string_pretty(report).expect("reports serialise");
+        if let Some(dir) = &out {
+            granular::output::write_all_atomic(&[
+                (dir.join("report.json"), text.clone().into_bytes()),
+                (dir.join("summary.txt"), report.summary().into_bytes()),
+            ])
+            .map_err(|e| InputError::new(dir.display().to_string(), "", format!("cannot write: {e}")))?;
+        }
+        if json {
+            println!("{text}");
+        } else {
+            print!("{}", report.summary());
+        }
+    }
+    match outcome.stopped {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
+/// Set by SIGINT or SIGTERM once `install_stop_handlers` has run.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// SIGINT and SIGTERM ask every replica to save its state and stop (exit status
+/// 130 and 143); without a checkpoint the default handlers stay (the run dies).
+fn install_stop_handlers() {
+    #[cfg(unix)]
+    for (signal, status) in [(signal_hook::consts::SIGINT, 130u8), (signal_hook::consts::SIGTERM, 143u8)] {
+        // SAFETY: the handler only stores to atomics, which is async-signal-safe.
+        let registered = unsafe {
+            signal_hook::low_level::register(signal, move || {
+                run::STOP_STATUS.store(status, Ordering::SeqCst);
+                STOP.store(true, Ordering::SeqCst);
+            })
+        };
+        if let Err(e) = registered {
+            eprintln!("warning: cannot install the handler of signal {signal}: {e}; an interruption will lose the run since the last checkpoint");
+        }
+    }
+}
+
+/// Creates `dir` if needed and checks that a file can be written in it, before any
+/// run starts.
+fn ensure_writable_dir(dir: &std::path::Path) -> Result<(), InputError> {
+    let err = |e: std::io::Error| InputError::new(dir.display().to_string(), "", format!("the output directory is not writable: {e}"));
+    std::fs::create_dir_all(dir).map_err(err)?;
+    let probe = dir.join(format!(".granular-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"").map_err(err)?;
+    std::fs::remove_file(&probe).map_err(err)?;
+    Ok(())
 }
 
 fn budget_of(name: &str) -> Budget {
@@ -445,6 +586,11 @@ impl LateBar {
             self.shown.store(true, Ordering::Relaxed);
             self.bar.set_draw_target(ProgressDrawTarget::stderr());
         }
+    }
+
+    /// Counts work already done (a resumed run) without showing the bar.
+    fn advance_silently(&self, cpp: f64) {
+        self.bar.inc((cpp * 100.0) as u64);
     }
 
     fn finish(&self) {

@@ -23,6 +23,8 @@ pub struct Report {
     pub digest: String,
     pub replica_digests: Vec<String>,
     pub observables: BTreeMap<&'static str, Estimate>,
+    /// Why each null observable could not be measured.
+    pub not_measured: BTreeMap<&'static str, String>,
     /// Analytic predictions for this scene (PHYSICS.md §6).
     pub theory: BTreeMap<&'static str, f64>,
     pub histograms: BTreeMap<&'static str, Histogram>,
@@ -92,8 +94,13 @@ impl Report {
         );
         let _ = writeln!(s, "\n{:<22} {:>26} {:>14} {:>9}", "observable", "measured ± stderr", "theory", "dev/σ");
         for (k, e) in &self.observables {
+            if !e.mean.is_finite() {
+                let why = self.not_measured.get(k).map_or("no estimate", |w| w.as_str());
+                let _ = writeln!(s, "{k:<22} not measured: {why}");
+                continue;
+            }
             let measured = format!("{} ± {:.2e}", sig(e.mean), e.stderr);
-            let (theory, dev) = match self.theory.get(k) {
+            let (theory, dev) = match self.theory.get(k).filter(|t| t.is_finite()) {
                 Some(t) if e.stderr > 0.0 => (sig(*t), format!("{:+.1}", (e.mean - t) / e.stderr)),
                 Some(t) => (sig(*t), String::new()),
                 None => (String::new(), String::new()),
@@ -101,7 +108,7 @@ impl Report {
             let _ = writeln!(s, "{k:<22} {measured:>26} {theory:>14} {dev:>9}");
         }
         for (k, t) in &self.theory {
-            if !self.observables.contains_key(k) {
+            if !self.observables.contains_key(k) && t.is_finite() {
                 let _ = writeln!(s, "{k:<22} {:>26} {:>14}", "(not measured)", sig(*t));
             }
         }
@@ -110,10 +117,10 @@ impl Report {
             let _ = writeln!(
                 s,
                 "\ntemperature: {} at t = {} → {} at t = {} ({} snapshots in the JSON trajectory)",
-                sig(tr.temperature[0]),
-                sig(tr.time[0]),
-                sig(tr.temperature[last]),
-                sig(tr.time[last]),
+                sig_or_log(tr.temperature[0], tr.ln_temperature[0]),
+                sig_or_log(tr.time[0], tr.ln_time[0]),
+                sig_or_log(tr.temperature[last], tr.ln_temperature[last]),
+                sig_or_log(tr.time[last], tr.ln_time[last]),
                 tr.time.len()
             );
         }
@@ -128,6 +135,15 @@ impl Report {
         }
         let _ = writeln!(s, "digest {}", self.digest);
         s
+    }
+}
+
+/// `x` as [`sig`] where it is finite, else 10^(ln/ln 10) from its logarithm.
+fn sig_or_log(x: f64, ln: f64) -> String {
+    if x.is_finite() {
+        sig(x)
+    } else {
+        format!("10^{:.3}", ln / std::f64::consts::LN_10)
     }
 }
 

@@ -3,7 +3,7 @@
 
 use crate::collision::correlated::{Tail, VelocityScale};
 use crate::collision::{CollisionRule, Constant, Correlated, RandomRestitution, Rough, Walton};
-use crate::engine::{Counters, Engine, EngineConfig};
+use crate::engine::{Checkpoint, Counters, Engine, EngineConfig};
 use crate::error::InputError;
 use crate::forcing::{Forcing, FreeCooling, Multiplicative, WhiteNoise};
 use crate::geometry::{Dim, Geometry, ImpactSampler, Rotation};
@@ -13,8 +13,11 @@ use crate::rng::replica_stream;
 use crate::scene::{CollisionSpec, ForcingSpec, ScaleSpec, Scene, TailSpec};
 use std::sync::Arc;
 use crate::theory;
+use crate::units::Units;
 use rayon::prelude::*;
-use std::time::Instant;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+use serde::{Deserialize, Serialize};
 
 /// The range of P(c_x)/P(0) over which the stretched exponent is fitted: the five
 /// decades of the experiments (Barrat & Trizac §1), above the histogram's noise.
@@ -34,25 +37,42 @@ pub fn run(scene: &Scene, progress: Progress<'_>) -> Report {
 /// As [`run`], but a gas that freezes (no pair can collide any more) is an error
 /// naming the replica and the collisions per particle it reached.
 pub fn try_run(scene: &Scene, progress: Progress<'_>) -> Result<Report, InputError> {
-    match scene.dimension {
-        1 => run_in_dimension::<1>(scene, progress),
-        2 => run_in_dimension::<2>(scene, progress),
-        3 => run_in_dimension::<3>(scene, progress),
-        d => unreachable!("dimension {d} passed validation"),
+    let outcome = execute(scene, progress, None)?;
+    match outcome.stopped {
+        Some(e) => Err(e),
+        None => Ok(outcome.report.expect("a run that did not stop has a report")),
     }
 }
 
+/// Runs a scene in its reduced units (`units.rs`) under optional outside control, and
+/// converts the report back. A run that stops early (a frozen or runaway gas, an
+/// interruption) returns what it had measured with the reason.
+pub fn execute(scene: &Scene, progress: Progress<'_>, control: Option<&Control<'_>>) -> Result<Outcome, InputError> {
+    let units = Units::of(scene);
+    let reduced = units.reduce(scene)?;
+    let mut outcome = match reduced.dimension {
+        1 => run_in_dimension::<1>(&reduced, progress, control),
+        2 => run_in_dimension::<2>(&reduced, progress, control),
+        3 => run_in_dimension::<3>(&reduced, progress, control),
+        d => unreachable!("dimension {d} passed validation"),
+    }?;
+    if let Some(report) = outcome.report.as_mut() {
+        units.restore(report, scene);
+    }
+    Ok(outcome)
+}
+
 /// The dispatch on the rule for one dimension (then on the forcing, below).
-fn run_in_dimension<const D: usize>(scene: &Scene, progress: Progress<'_>) -> Result<Report, InputError>
+fn run_in_dimension<const D: usize>(scene: &Scene, progress: Progress<'_>, control: Option<&Control<'_>>) -> Result<Outcome, InputError>
 where
     Dim<D>: Geometry + ImpactSampler<D> + Rotation<D>,
 {
     let q = scene.collision.inertia(D);
     match &scene.collision {
-        CollisionSpec::Constant { alpha } => with_forcing::<_, D>(scene, Constant { alpha: *alpha }, progress),
+        CollisionSpec::Constant { alpha } => with_forcing::<_, D>(scene, Constant { alpha: *alpha }, progress, control),
         CollisionSpec::Random { mu } => {
             let mu = Arc::new(mu.build("scene", &scene.base_dir)?);
-            with_forcing::<_, D>(scene, RandomRestitution { mu }, progress)
+            with_forcing::<_, D>(scene, RandomRestitution { mu }, progress, control)
         }
         CollisionSpec::Correlated { alpha0, r, peak, tail, scale, v0 } => {
             let rule = Correlated {
@@ -69,29 +89,29 @@ where
                 },
                 v0: *v0,
             };
-            with_forcing::<_, D>(scene, rule, progress)
+            with_forcing::<_, D>(scene, rule, progress, control)
         }
         CollisionSpec::Rough { alpha_n, alpha_t, .. } => {
-            with_forcing::<_, D>(scene, Rough { alpha_n: *alpha_n, alpha_t: *alpha_t, q }, progress)
+            with_forcing::<_, D>(scene, Rough { alpha_n: *alpha_n, alpha_t: *alpha_t, q }, progress, control)
         }
         CollisionSpec::Walton { alpha_n, beta0, friction, .. } => {
-            with_forcing::<_, D>(scene, Walton { alpha_n: *alpha_n, beta0: *beta0, friction: *friction, q }, progress)
+            with_forcing::<_, D>(scene, Walton { alpha_n: *alpha_n, beta0: *beta0, friction: *friction, q }, progress, control)
         }
     }
 }
 
 /// The dispatch on the forcing, for a given rule and dimension.
-fn with_forcing<R, const D: usize>(scene: &Scene, rule: R, progress: Progress<'_>) -> Result<Report, InputError>
+fn with_forcing<R, const D: usize>(scene: &Scene, rule: R, progress: Progress<'_>, control: Option<&Control<'_>>) -> Result<Outcome, InputError>
 where
     R: CollisionRule<D>,
     Dim<D>: Geometry + ImpactSampler<D> + Rotation<D>,
 {
     match &scene.forcing {
-        ForcingSpec::None {} => run_model::<_, _, D>(scene, rule, FreeCooling, progress),
-        ForcingSpec::WhiteNoise { .. } => run_model::<_, _, D>(scene, rule, white_noise(scene), progress),
+        ForcingSpec::None {} => run_model::<_, _, D>(scene, rule, FreeCooling, progress, control),
+        ForcingSpec::WhiteNoise { .. } => run_model::<_, _, D>(scene, rule, white_noise(scene), progress, control),
         ForcingSpec::Multiplicative { strength, delta, step } => {
             let substep = step / theory::collision_frequency(reference_temperature(scene), D, scene.density, 0.0);
-            run_model::<_, _, D>(scene, rule, Multiplicative::new(*strength, *delta, substep), progress)
+            run_model::<_, _, D>(scene, rule, Multiplicative::new(*strength, *delta, substep), progress, control)
         }
     }
 }
@@ -118,15 +138,46 @@ fn multiplicative_steady_temperature(scene: &Scene) -> Option<f64> {
     }
 }
 
-/// What one replica hands back.
+/// What one replica hands back: its record, and why it stopped early, if it did.
 struct ReplicaResult {
     recorder: Recorder,
     counters: Counters,
     digest: u64,
     bytes_per_particle: usize,
+    stop: Option<Stop>,
 }
 
-fn run_model<R, F, const D: usize>(scene: &Scene, rule: R, forcing: F, progress: Progress<'_>) -> Result<Report, InputError>
+/// The state of one replica between two chunks of collisions: enough to continue it
+/// with identical bits (its engine, what it has recorded, where it is).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct ReplicaState {
+    pub replica: usize,
+    pub engine: Checkpoint,
+    pub recorder: Recorder,
+    /// The next snapshot to take (`samples + 1` once the replica is done).
+    pub next_snapshot: usize,
+}
+
+/// Outside control of a run (the CLI's checkpoints): each replica hands its state to
+/// `save` at a chunk boundary at most every `every`, and once more before it stops
+/// when `stop` is set; `resume` holds states to continue from (replicas without
+/// one start afresh). Neither changes any result.
+pub struct Control<'a> {
+    pub every: Duration,
+    pub stop: &'a AtomicBool,
+    pub save: &'a (dyn Fn(ReplicaState) + Sync),
+    pub resume: Vec<ReplicaState>,
+}
+
+/// A run that ended: its report (absent if it stopped before the first averaged
+/// snapshot) and, if it stopped early, why (exit status 3, or 130/143 when
+/// interrupted).
+pub struct Outcome {
+    pub report: Option<Report>,
+    pub stopped: Option<InputError>,
+}
+
+fn run_model<R, F, const D: usize>(scene: &Scene, rule: R, forcing: F, progress: Progress<'_>, control: Option<&Control<'_>>) -> Result<Outcome, InputError>
 where
     R: CollisionRule<D>,
     F: Forcing,
@@ -147,56 +198,61 @@ where
     let results: Vec<Result<ReplicaResult, InputError>> = (0..scene.replicas)
         .into_par_iter()
         .map(|replica| {
-            let rng = replica_stream(scene.seed, replica as u64);
-            let engine = Engine::<R, F, D>::new(rule.clone(), forcing.clone(), config, rng);
-            run_replica(scene, engine, progress).map_err(|stop| match stop {
-                Stop::Frozen(cpp) => InputError::new(
-                    "run",
-                    "",
-                    format!("replica {replica} froze after {cpp:.3} collisions per particle: every relative velocity vanished, no pair can collide"),
-                ),
-                Stop::Runaway { cpp, factor } => InputError::stopped(
-                    "run",
-                    format!(
-                        "no steady state: in replica {replica} the temperature changed by a factor {factor:.1e} from its reference within {cpp:.1} collisions per particle{}",
-                        match scene.forcing {
-                            ForcingSpec::Multiplicative { delta, .. } if 2.0 * delta >= 3.0 => format!(" (2δ = {} ≥ 3: the injection D0|v|^(2δ) outgrows the collisional loss ∝ |v|³ at high speed)", 2.0 * delta),
-                            _ => String::new(),
-                        }
-                    ),
-                ),
-            })
+            let resumed = control.and_then(|c| c.resume.iter().find(|s| s.replica == replica));
+            let (engine, recorder, next) = match resumed {
+                Some(state) => {
+                    let engine = Engine::<R, F, D>::resume(rule.clone(), forcing.clone(), &state.engine).ok_or_else(|| {
+                        InputError::new("checkpoint", format!("replica {replica}"), "its state does not fit this scene's rule, forcing and dimension")
+                    })?;
+                    (engine, state.recorder.clone(), state.next_snapshot)
+                }
+                None => {
+                    let engine = Engine::<R, F, D>::new(rule.clone(), forcing.clone(), config, replica_stream(scene.seed, replica as u64));
+                    let recorder = new_recorder(scene, &engine);
+                    (engine, recorder, 0)
+                }
+            };
+            Ok(run_replica(scene, replica, engine, recorder, next, progress, control))
         })
         .collect();
     let results = results.into_iter().collect::<Result<Vec<_>, _>>()?;
-    Ok(summarise(scene, results, start.elapsed().as_secs_f64()))
+    let stopped = results.iter().enumerate().find_map(|(replica, r)| r.stop.as_ref().map(|s| stop_error(scene, replica, s)));
+    if stopped.is_none() {
+        return Ok(Outcome { report: Some(summarise(scene, results, start.elapsed().as_secs_f64())), stopped: None });
+    }
+    // What was measured before the stop: every replica cut to the snapshots all of
+    // them reached (the estimators need equal lengths), if any was averaged.
+    let mut results = results;
+    let shortest = results.iter().map(|r| r.recorder.time.len()).min().unwrap_or(0);
+    let report = (shortest >= 3).then(|| {
+        for r in results.iter_mut() {
+            r.recorder.truncate(shortest);
+        }
+        let mut report = summarise(scene, results, start.elapsed().as_secs_f64());
+        report.diagnostics.warnings.push(format!(
+            "the run stopped early: these results use the first {} snapshots of every replica",
+            shortest - 1
+        ));
+        report
+    });
+    let stopped = stopped.map(|mut e| {
+        if report.is_none() && e.status == 3 {
+            e.message.push_str("; nothing was measured (the run stopped before its second snapshot)");
+        }
+        e
+    });
+    Ok(Outcome { report, stopped })
 }
 
-/// Why a replica stopped before its budget.
-enum Stop {
-    /// No pair can collide (collisions per particle reached).
-    Frozen(f64),
-    /// The temperature left [10⁻⁶, 10⁶] × the reference temperature: no steady state.
-    Runaway { cpp: f64, factor: f64 },
-}
-
-/// How far a driven gas's temperature may leave its reference before the run is
-/// declared to have no steady state (multiplicative driving).
-pub const RUNAWAY_FACTOR: f64 = 1e6;
-
-/// Warm-up, then `samples` snapshots `interval` apart. Between snapshots the engine
-/// runs in chunks of one collision per particle, with maintenance after each.
-/// A frozen gas ends the replica with the collisions per particle it reached.
-fn run_replica<R, F, const D: usize>(scene: &Scene, mut engine: Engine<R, F, D>, progress: Progress<'_>) -> Result<ReplicaResult, Stop>
+/// The empty record of a replica of this scene.
+fn new_recorder<R, F, const D: usize>(scene: &Scene, engine: &Engine<R, F, D>) -> Recorder
 where
     R: CollisionRule<D>,
     F: Forcing,
     Dim<D>: Geometry + ImpactSampler<D> + Rotation<D>,
 {
-    let n = scene.particles;
-    let chunk = (n as u64 / 2).max(1);
     let histogram = HistogramSpec { bins: scene.sampling.bins, c_max: scene.sampling.c_max };
-    let mut recorder = Recorder::new(D, n, histogram);
+    let mut recorder = Recorder::new(D, scene.particles, histogram);
     if R::LOGS_RESTITUTION {
         recorder = recorder.with_tails();
     }
@@ -206,32 +262,128 @@ where
     if R::HAS_SPIN {
         recorder = recorder.with_spins(<Dim<D> as Rotation<D>>::SPIN_DIMENSION, engine.rule().inertia());
     }
+    recorder
+}
+
+/// The one-line message (and exit status) of a replica's early stop.
+fn stop_error(scene: &Scene, replica: usize, stop: &Stop) -> InputError {
+    match *stop {
+        Stop::Frozen(cpp) => InputError::stopped(
+            "run",
+            format!("replica {replica} froze after {cpp:.3} collisions per particle: every relative velocity vanished, no pair can collide"),
+        ),
+        Stop::Runaway { cpp, factor } => InputError::stopped(
+            "run",
+            format!(
+                "no steady state: in replica {replica} the temperature changed by a factor {factor:.1e} from its reference within {cpp:.1} collisions per particle{}",
+                match scene.forcing {
+                    ForcingSpec::Multiplicative { delta, .. } if 2.0 * delta >= 3.0 => format!(" (2δ = {} ≥ 3: the injection D0|v|^(2δ) outgrows the collisional loss ∝ |v|³ at high speed)", 2.0 * delta),
+                    _ => String::new(),
+                }
+            ),
+        ),
+        Stop::Overflow(cpp) => InputError::stopped(
+            "run",
+            format!("replica {replica}: a velocity overflowed f64 within one collision per particle after {cpp:.1} collisions per particle: the fastest particles gain energy without bound faster than renormalisation can follow (a restitution law with mass far above 1); the run cannot continue faithfully"),
+        ),
+        Stop::Interrupted(status) => InputError {
+            status,
+            ..InputError::new("run", "", format!("interrupted by {}; the checkpoint holds every replica's state", if status == 130 { "SIGINT" } else { "SIGTERM" }))
+        },
+    }
+}
+
+/// Why a replica stopped before its budget.
+enum Stop {
+    /// No pair can collide (collisions per particle reached).
+    Frozen(f64),
+    /// The temperature left [10⁻⁶, 10⁶] × the reference temperature: no steady state.
+    Runaway { cpp: f64, factor: f64 },
+    /// A stored velocity became infinite or NaN within one chunk (collisions per
+    /// particle reached before that chunk).
+    Overflow(f64),
+    /// `Control::stop` was set (the exit status: 130 for SIGINT, 143 for SIGTERM).
+    Interrupted(u8),
+}
+
+/// How far a driven gas's temperature may leave its reference before the run is
+/// declared to have no steady state (multiplicative driving).
+pub const RUNAWAY_FACTOR: f64 = 1e6;
+
+/// Which signal set `Control::stop`: the CLI stores 130 or 143 here before setting it.
+pub static STOP_STATUS: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8::new(130);
+
+/// Warm-up, then `samples` snapshots `interval` apart, from snapshot `next` on (0 for
+/// a fresh replica). Between snapshots the engine runs in chunks of one collision
+/// per particle, with maintenance after each; the chunk boundaries depend only on the
+/// collision count, so a replica saved at one and resumed gets the same bits.
+fn run_replica<R, F, const D: usize>(
+    scene: &Scene,
+    replica: usize,
+    mut engine: Engine<R, F, D>,
+    mut recorder: Recorder,
+    next: usize,
+    progress: Progress<'_>,
+    control: Option<&Control<'_>>,
+) -> ReplicaResult
+where
+    R: CollisionRule<D>,
+    F: Forcing,
+    Dim<D>: Geometry + ImpactSampler<D> + Rotation<D>,
+{
+    let n = scene.particles;
+    let chunk = (n as u64 / 2).max(1);
     let watch = matches!(scene.forcing, ForcingSpec::Multiplicative { .. }).then(|| reference_temperature(scene));
-    for k in 0..=scene.sampling.samples {
+    let mut last_save = Instant::now();
+    let cpp = |e: &Engine<R, F, D>| 2.0 * e.counters().collisions as f64 / n as f64;
+    let mut stop = None;
+    let mut k = next;
+    'snapshots: while k <= scene.sampling.samples {
         let target = scene.snapshot_target(k);
         while engine.counters().collisions < target {
+            if let Some(c) = control {
+                let interrupted = c.stop.load(Ordering::Relaxed);
+                if interrupted || last_save.elapsed() >= c.every {
+                    (c.save)(ReplicaState { replica, engine: engine.checkpoint(), recorder: recorder.clone(), next_snapshot: k });
+                    last_save = Instant::now();
+                }
+                if interrupted {
+                    stop = Some(Stop::Interrupted(STOP_STATUS.load(Ordering::Relaxed)));
+                    break 'snapshots;
+                }
+            }
             let before = engine.counters().collisions;
-            let frozen = engine.run_collisions(target.min(before + chunk)).is_err();
-            if frozen {
-                return Err(Stop::Frozen(2.0 * before as f64 / n as f64));
+            if engine.run_collisions(target.min(before + chunk)).is_err() {
+                stop = Some(Stop::Frozen(2.0 * before as f64 / n as f64));
+                break 'snapshots;
             }
             engine.maintain();
+            if !engine.is_finite() {
+                stop = Some(Stop::Overflow(2.0 * before as f64 / n as f64));
+                break 'snapshots;
+            }
             if let Some(reference) = watch {
                 let factor = engine.temperature() / reference;
                 if !(1.0 / RUNAWAY_FACTOR..=RUNAWAY_FACTOR).contains(&factor) {
-                    return Err(Stop::Runaway { cpp: 2.0 * engine.counters().collisions as f64 / n as f64, factor });
+                    stop = Some(Stop::Runaway { cpp: cpp(&engine), factor });
+                    break 'snapshots;
                 }
             }
             progress(2.0 * (engine.counters().collisions - before) as f64 / n as f64);
         }
         recorder.record(&engine.snapshot());
+        k += 1;
     }
-    Ok(ReplicaResult {
+    if let (Some(c), None) = (control, &stop) {
+        (c.save)(ReplicaState { replica, engine: engine.checkpoint(), recorder: recorder.clone(), next_snapshot: k });
+    }
+    ReplicaResult {
         counters: engine.counters(),
         digest: engine.digest(),
         bytes_per_particle: engine.bytes_per_particle(),
         recorder,
-    })
+        stop,
+    }
 }
 
 /// The initial temperature: as given, else the first-Sonine stationary temperature
@@ -251,6 +403,57 @@ pub fn initial_temperature(scene: &Scene) -> f64 {
         }
         _ => multiplicative_steady_temperature(scene).unwrap_or(1.0),
     }
+}
+
+/// How far ln T may move over the sampled window of a driven run before it counts as
+/// drifting (with the drift also beyond `DRIFT_SIGMAS` standard errors): 10 %, far
+/// above the fluctuations of a steady state of N ≥ 100 particles.
+pub const DRIFT_TOLERANCE: f64 = 0.1;
+
+/// Standard errors beyond which a drift of ln T is significant.
+pub const DRIFT_SIGMAS: f64 = 5.0;
+
+/// A driven run whose temperature drifts over its sampled window.
+struct Drift {
+    /// d ln T per collision per particle.
+    rate: observe::Estimate,
+    warning: String,
+}
+
+/// Whether a driven run has no steady state over its sampled window: ln T moves by
+/// more than `DRIFT_TOLERANCE` and by more than `DRIFT_SIGMAS` standard errors. The
+/// warning names the likely cause. Free cooling drifts by definition (`None`).
+fn no_steady_state(scene: &Scene, recorders: &[observe::Recorder], window: usize, ran_away: bool) -> Option<Drift> {
+    if matches!(scene.forcing, ForcingSpec::None {}) {
+        return None;
+    }
+    let rate = observe::energy_drift_rate(recorders, window);
+    let cpp = &recorders[0].collisions_per_particle;
+    let span = cpp[cpp.len() - 1] - cpp[0];
+    let change = rate.mean * span;
+    let drifting = change.abs() > DRIFT_TOLERANCE && rate.mean.abs() > DRIFT_SIGMAS * rate.stderr;
+    if !(ran_away || drifting) {
+        return None;
+    }
+    let cause = if ran_away {
+        "the run stopped because the temperature ran away (see the exit message)".to_string()
+    } else if scene.collision.elastic() {
+        "the collisions are elastic: nothing dissipates the injected energy (white noise: T grows as T0 + 2Dt)".to_string()
+    } else if change > 0.0 && random_rule(scene) {
+        "the restitution law heats on average (random α with enough mass above 1, or correlated R far above R*): collisions inject energy faster than the forcing's scale matters".to_string()
+    } else {
+        format!(
+            "the sampled window starts before the temperature has relaxed: raise sampling.warmup (now {} collisions per particle; the energy relaxes in about 1/(1−α²) collisions per particle), or the model has no steady state",
+            scene.sampling.warmup
+        )
+    };
+    let warning = format!(
+        "no steady state over the sampled window: ln T drifts by {:+.4e} ± {:.1e} per collision per particle (T changed by a factor {:.3e} over {span:.1} collisions per particle); {cause}; time averages of T and of the rates are withheld, energy_drift_rate and the trajectory are given, and a2, kurtosis and the histograms describe the drifting state's shape",
+        rate.mean,
+        rate.stderr,
+        libm::exp(change)
+    );
+    Some(Drift { rate, warning })
 }
 
 /// Whether the scene's rule draws random restitution coefficients (heavy tails).
@@ -293,8 +496,29 @@ pub fn observable_names(scene: &Scene) -> Vec<&'static str> {
     names
 }
 
-/// Analytic predictions of PHYSICS.md §6 that apply to the scene, by observable name.
+/// Analytic predictions of PHYSICS.md §6 that apply to the scene, by observable name,
+/// in the scene's units; a value that is not representable is given as its natural
+/// logarithm under `log_<name>`.
 pub fn predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> {
+    let units = Units::of(scene);
+    let Ok(reduced) = units.reduce(scene) else { return Vec::new() };
+    reduced_predictions(&reduced)
+        .into_iter()
+        .map(|(k, v, note)| match crate::units::dimension(k) {
+            None => (k, v, note),
+            Some((a, b)) => {
+                let ln_u = units.ln_unit(a, b);
+                match crate::units::physical(v, ln_u) {
+                    Some(x) => (k, x, note),
+                    None => (crate::units::log_name(k), libm::log(v) + ln_u, note),
+                }
+            }
+        })
+        .collect()
+}
+
+/// The predictions of a scene in its own units (no conversion).
+fn reduced_predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> {
     let d = scene.dimension;
     let mut out = Vec::new();
     match (&scene.collision, &scene.forcing) {
@@ -379,6 +603,7 @@ pub fn predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> {
 }
 
 fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> Report {
+    let ran_away = results.iter().any(|r| matches!(r.stop, Some(Stop::Runaway { .. } | Stop::Overflow(_))));
     let (recorders, results): (Vec<Recorder>, Vec<_>) =
         results.into_iter().map(|r| (r.recorder, (r.counters, r.digest, r.bytes_per_particle))).unzip();
     // The slowest observable sets the least autocorrelation window of all: the
@@ -432,15 +657,49 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
             "stretched_exponent" => stretched.map(|(e, _, _)| e),
             other => unreachable!("observable {other} has no estimator"),
         };
-        // An estimate that the data cannot support (too few tail values) is null
-        // and said in the warnings.
-        if e.is_none() {
-            missing.push(name);
+        // An estimate that the data cannot support (too few tail values, degenerate
+        // or overflowing series) is null, and the summary and warnings say why.
+        let e = match e {
+            None => Err(format!(
+                "too few values in the tail (fewer than {} above the thresholds, or the fit range holds fewer than 3 bins); run longer or with more particles",
+                observe::tails::MIN_TAIL_COUNT
+            )),
+            Some(x) if x.mean.is_finite() && x.stderr.is_finite() => Ok(x),
+            Some(_) if name == "temperature" || name == "temperature_translational" => {
+                // A temperature beyond f64 even in reduced units (a gas heating without
+                // bound): its logarithm is still measured.
+                observables.insert("log_temperature", observe::log_temperature(&recorders, window));
+                Err("not representable in f64; see log_temperature".to_string())
+            }
+            Some(x) => Err(format!("the estimate is not finite (mean {}, error {}): the data are degenerate", x.mean, x.stderr)),
+        };
+        match e {
+            Ok(x) => {
+                observables.insert(name, x);
+            }
+            Err(why) => {
+                missing.push((name, why));
+                observables.insert(name, observe::Estimate::missing());
+            }
         }
-        observables.insert(name, e.unwrap_or_else(observe::Estimate::missing));
     }
-    let trajectory = matches!(scene.forcing, ForcingSpec::None {}).then(|| observe::trajectory(&recorders));
-    let theory = predictions(scene).into_iter().map(|(k, v, _)| (k, v)).collect();
+    let drift = no_steady_state(scene, &recorders, window, ran_away);
+    if let Some(d) = &drift {
+        for name in ["temperature", "temperature_translational", "temperature_rotational", "dissipation_rate", "injection_moment"] {
+            if observables.get(name).is_some_and(|e| e.mean.is_finite()) {
+                observables.insert(name, observe::Estimate::missing());
+                missing.push((name, "no steady state: a time average of a drifting quantity describes no state (see energy_drift_rate and the trajectory)".into()));
+            }
+        }
+        // White-noise injection is exact; a measured one is a time average.
+        if matches!(scene.forcing, ForcingSpec::Multiplicative { .. }) {
+            observables.insert("injection_rate", observe::Estimate::missing());
+            missing.push(("injection_rate", "no steady state: a time average of a drifting quantity describes no state".into()));
+        }
+        observables.insert("energy_drift_rate", d.rate);
+    }
+    let trajectory = (matches!(scene.forcing, ForcingSpec::None {}) || drift.is_some()).then(|| observe::trajectory(&recorders));
+    let theory = reduced_predictions(scene).into_iter().map(|(k, v, _)| (k, v)).collect();
     let mut totals = Counters::default();
     for (c, _, _) in &results {
         totals.candidates += c.candidates;
@@ -455,11 +714,13 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
     }
     let n = scene.particles as f64;
     let mut warnings = Vec::new();
-    for name in &missing {
-        warnings.push(format!(
-            "{name}: not measured: too few values in the tail (fewer than {} above the thresholds, or the fit range holds fewer than 3 bins); run longer or with more particles",
-            observe::tails::MIN_TAIL_COUNT
-        ));
+    let mut not_measured = std::collections::BTreeMap::new();
+    for (name, why) in &missing {
+        warnings.push(format!("{name}: not measured: {why}"));
+        not_measured.insert(*name, why.clone());
+    }
+    if let Some(d) = &drift {
+        warnings.push(d.warning.clone());
     }
     // Spins that collisions never touch (α_t = −1; Walton with β0 = −1 or μ = 0) and
     // no noise drives keep their initial values: their series are constant in time,
@@ -472,16 +733,13 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
         warnings.push("the collisions never change the spins (no tangential impulse) and no noise drives them: the rotational observables describe the initial spins, and their errors are the scatter between replicas".into());
     }
     for (name, e) in &observables {
-        let explained = missing.contains(name) || frozen_spins && rotational.contains(name);
+        let explained = missing.iter().any(|(m, _)| m == name) || frozen_spins && rotational.contains(name);
         if !e.reliable && !explained {
             warnings.push(format!(
                 "{name}: the run is short against its correlation time (τ_int = {:.1} snapshot intervals, {} snapshots); its error may be underestimated (raise sampling.samples or sampling.interval)",
-                e.tau_int, scene.sampling.samples
+                e.tau_int, recorders[0].samples()
             ));
         }
-    }
-    if scene.collision.elastic() && !matches!(scene.forcing, ForcingSpec::None {}) {
-        warnings.push("elastic collisions with a forcing: nothing dissipates, so there is no steady state; the energy grows without bound (as 2Dt for white noise) and time averages describe no state".into());
     }
     Report {
         scene: scene.clone(),
@@ -495,6 +753,7 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
         digest: format!("{:016x}", digest.0),
         replica_digests: results.iter().map(|(_, d, _)| format!("{d:016x}")).collect(),
         observables,
+        not_measured,
         theory,
         histograms: {
             let mut h = std::collections::BTreeMap::new();

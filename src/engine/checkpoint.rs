@@ -83,7 +83,8 @@ where
         particles.clock = c.clock.clone();
         Some(Engine {
             rule,
-            forcing,
+            forcing: forcing.at_scale(c.log_scale),
+            physical_forcing: forcing,
             particles,
             rng: c.rng.clone(),
             density: c.density,

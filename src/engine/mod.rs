@@ -30,6 +30,15 @@ pub const MAJORANT_SAFETY: f64 = 1.1;
 /// stored temperature when it leaves [1/band, band]; this is the default band.
 pub const RESCALE_BAND: f64 = 4.0;
 
+/// A driven gas has its own scale (stored T ≈ 1 in reduced units) and is renormalised
+/// only when its stored temperature leaves [1/band, band] with this band: a gas that
+/// heats or cools without bound (no steady state), never a steady one.
+pub const DRIVEN_RESCALE_BAND: f64 = 1e16;
+
+/// Stored |v|² beyond which `run_collisions` returns early for renormalisation (far
+/// above any steady state in reduced units, far below overflow).
+pub const RENORMALISE_SPEED2: f64 = 1e100;
+
 /// Stored temperature below which a scale-free gas counts as frozen (see `maintain`).
 pub const FROZEN_TEMPERATURE: f64 = 1e-20;
 
@@ -124,6 +133,9 @@ where
     Dim<D>: Geometry,
 {
     rule: R,
+    /// The forcing as the scene gives it.
+    physical_forcing: F,
+    /// The same forcing in the units of the stored velocities (`F::at_scale`).
     forcing: F,
     particles: Particles<D>,
     rng: Stream,
@@ -209,7 +221,8 @@ where
         }
         let mut engine = Engine {
             rule,
-            forcing,
+            forcing: forcing.clone(),
+            physical_forcing: forcing,
             particles,
             rng,
             density: config.density,
@@ -247,6 +260,12 @@ where
 
     pub fn particle_count(&self) -> usize {
         self.particles.len()
+    }
+
+    /// Whether every stored velocity is finite (a gas can heat beyond f64 within one
+    /// chunk, faster than renormalisation follows).
+    pub fn is_finite(&self) -> bool {
+        self.particles.velocity.iter().all(|v| v.iter().all(|x| x.is_finite()))
     }
 
     pub fn bytes_per_particle(&self) -> usize {
@@ -357,6 +376,17 @@ where
             let (sigma, g_normal) = Dim::<D>::impact(rng, &g, g_norm);
             let context = Context { mean_square: if R::NEEDS_MEAN_SQUARE { *sum_v2 * inv_n } else { f64::NAN }, scale };
             let outcome = rule.collide(particles, i, j, &sigma, g_normal, &context, rng);
+            if R::NEEDS_MEAN_SQUARE {
+                *sum_v2 += 2.0 * outcome.delta_energy;
+            }
+            if let Some(log) = restitution.as_mut() {
+                log.record(outcome.restitution, outcome.reduced_speed);
+            }
+            dissipated -= outcome.delta_energy * scale2;
+            if R::HAS_SPIN {
+                counters.sliding += outcome.sliding as u64;
+            }
+            collisions += 1;
             // A collision can speed a particle up (always slightly; a lot for α > 1):
             // keep 2·max|v| a bound (the centre of mass is at rest since `maintain`
             // and collisions conserve it), so that the fastest pairs, which make the
@@ -370,18 +400,13 @@ where
                     untimed = 0;
                 }
                 mean_wait = 1.0 / (rate_per_gmax * bound);
+                if fastest > RENORMALISE_SPEED2 {
+                    // A gas heating without bound: return early so that `maintain`
+                    // renormalises before anything overflows (where it stops is a
+                    // function of the state, so a resumed run stops at the same place).
+                    break;
+                }
             }
-            if R::NEEDS_MEAN_SQUARE {
-                *sum_v2 += 2.0 * outcome.delta_energy;
-            }
-            if let Some(log) = restitution.as_mut() {
-                log.record(outcome.restitution, outcome.reduced_speed);
-            }
-            dissipated -= outcome.delta_energy * scale2;
-            if R::HAS_SPIN {
-                counters.sliding += outcome.sliding as u64;
-            }
-            collisions += 1;
         }
         if untimed > 0 {
             t += rng::gamma(rng, untimed as f64) * mean_wait;
@@ -431,8 +456,8 @@ where
                 v[k] -= mean[k];
             }
         }
+        let t = stored_temperature(&self.particles.velocity);
         if F::SCALE_FREE {
-            let t = stored_temperature(&self.particles.velocity);
             // The stored temperature was in the band one chunk (one collision per
             // particle) ago and cooling removes at most a fraction of the energy per
             // collision: 10⁻²⁰ of it is left only if the velocities have collapsed onto
@@ -443,23 +468,31 @@ where
                 return;
             }
             if !(1.0 / self.rescale_band..=self.rescale_band).contains(&t) {
-                let factor = t.sqrt();
-                for v in self.particles.velocity.iter_mut() {
-                    for x in v.iter_mut() {
-                        *x /= factor;
-                    }
-                }
-                for w in self.particles.spin.iter_mut() {
-                    for x in <Dim<D> as Geometry>::spin_components_mut(w) {
-                        *x /= factor;
-                    }
-                }
-                self.log_scale += libm::log(factor);
-                self.counters.rescalings += 1;
+                self.rescale(t.sqrt());
             }
+        } else if t > 0.0 && !(1.0 / DRIVEN_RESCALE_BAND..=DRIVEN_RESCALE_BAND).contains(&t) {
+            self.rescale(t.sqrt());
         }
         self.refresh_sum_v2();
         self.refresh_majorant();
+    }
+
+    /// Divides every stored velocity and spin by `factor` (the physical state is
+    /// unchanged: the scale and the forcing absorb it).
+    fn rescale(&mut self, factor: f64) {
+        for v in self.particles.velocity.iter_mut() {
+            for x in v.iter_mut() {
+                *x /= factor;
+            }
+        }
+        for w in self.particles.spin.iter_mut() {
+            for x in <Dim<D> as Geometry>::spin_components_mut(w) {
+                *x /= factor;
+            }
+        }
+        self.log_scale += libm::log(factor);
+        self.forcing = self.physical_forcing.at_scale(self.log_scale);
+        self.counters.rescalings += 1;
     }
 
     /// Recomputes Σ|v|² exactly (it is updated incrementally between maintenances).

@@ -32,7 +32,10 @@ pub trait Forcing: Clone + Send + Sync {
     #[inline(always)]
     fn advance_spin(&self, _spin: &mut [f64], _dt: f64, _rng: &mut Stream) {}
 
-    /// Expected energy injected per particle per unit time: d·D for translational
-    /// white noise, plus q·d_rot·D_rot on spins of reduced inertia q (0 without spins).
-    fn injection_rate(&self, dimension: usize, inertia: f64) -> f64;
+    /// This forcing acting on velocities and spins stored divided by e^`log_scale`
+    /// (the engine renormalises a gas that heats or cools without bound), so that
+    /// the physical dynamics is unchanged. Computed from the physical forcing and the
+    /// scale alone, so that a resumed run gets the same bits; `at_scale(0)` is
+    /// `self` exactly.
+    fn at_scale(&self, log_scale: f64) -> Self;
 }

@@ -103,10 +103,10 @@ impl Forcing for Multiplicative {
         }
     }
 
-    /// The expected rate needs ⟨|v|^(2δ)⟩ of the state: it is measured (the engine
-    /// counts the energy of every kick), so there is no a-priori value.
-    fn injection_rate(&self, _dimension: usize, _inertia: f64) -> f64 {
-        f64::NAN
+    /// D0|v|^(2δ) has units of velocity²/time: in velocities divided by s the
+    /// stored D0 is D0·s^(2δ−2) (the sub-step is physical time and stays).
+    fn at_scale(&self, log_scale: f64) -> Self {
+        Multiplicative { strength: self.strength * libm::exp((2.0 * self.delta - 2.0) * log_scale), ..self.clone() }
     }
 }
 

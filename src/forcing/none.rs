@@ -14,7 +14,7 @@ impl Forcing for FreeCooling {
     #[inline(always)]
     fn advance<const D: usize>(&self, _velocity: &mut [f64; D], _dt: f64, _rng: &mut Stream) {}
 
-    fn injection_rate(&self, _dimension: usize, _inertia: f64) -> f64 {
-        0.0
+    fn at_scale(&self, _log_scale: f64) -> Self {
+        *self
     }
 }

@@ -24,6 +24,17 @@ impl WhiteNoise {
     pub fn translational(strength: f64) -> Self {
         WhiteNoise { strength, rotational_strength: 0.0 }
     }
+
+    /// Expected energy injected per particle per unit time: d·D on the velocities,
+    /// plus q·d_rot·D_rot on spins of reduced inertia q (0 without spins).
+    pub fn injection_rate(&self, dimension: usize, inertia: f64) -> f64 {
+        let spin_dimension = match dimension {
+            2 => 1.0,
+            3 => 3.0,
+            _ => 0.0,
+        };
+        dimension as f64 * self.strength + inertia * spin_dimension * self.rotational_strength
+    }
 }
 
 impl Forcing for WhiteNoise {
@@ -52,13 +63,10 @@ impl Forcing for WhiteNoise {
         }
     }
 
-    fn injection_rate(&self, dimension: usize, inertia: f64) -> f64 {
-        let spin_dimension = match dimension {
-            2 => 1.0,
-            3 => 3.0,
-            _ => 0.0,
-        };
-        dimension as f64 * self.strength + inertia * spin_dimension * self.rotational_strength
+    /// D has units of velocity²/time: in velocities divided by s it is D/s².
+    fn at_scale(&self, log_scale: f64) -> Self {
+        let f = libm::exp(-2.0 * log_scale);
+        WhiteNoise { strength: self.strength * f, rotational_strength: self.rotational_strength * f }
     }
 }
 

@@ -12,10 +12,10 @@ pub mod tails;
 pub use stats::{estimate, estimate_with_window, ratio_estimate, Estimate};
 
 use crate::engine::{Counters, Snapshot};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Binning of the rescaled component c_x = (v_x − V_x)/√(2T), pooled over components.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 pub struct HistogramSpec {
     pub bins: usize,
     /// Bins cover [−c_max, c_max].
@@ -32,7 +32,7 @@ impl HistogramSpec {
 /// The time series one replica records, one entry per snapshot. Entry 0 is the
 /// state at the end of the warm-up: it starts the rate intervals and is left out
 /// of every average.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Recorder {
     pub dimension: usize,
     pub particles: usize,
@@ -69,7 +69,7 @@ pub struct Recorder {
 /// the translation–rotation cumulant a11 = ⟨|u|²|w|²⟩/(⟨|u|²⟩⟨|w|²⟩) − 1 (zero when
 /// speeds and spins are independent; the a_{11} of Santos, Kremer & dos Santos,
 /// arXiv 1009.6180), and the cumulative sliding collisions per particle (Walton).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
 pub struct SpinRecorder {
     /// d_rot: 1 for discs, 3 for spheres.
     pub spin_dimension: usize,
@@ -210,6 +210,40 @@ impl Recorder {
         }
     }
 
+    /// Keeps the first `len` snapshots (a run that stopped early is cut to what every
+    /// replica reached).
+    pub fn truncate(&mut self, len: usize) {
+        for series in [
+            &mut self.collisions_per_particle,
+            &mut self.time,
+            &mut self.dissipated,
+            &mut self.injected,
+            &mut self.temperature,
+            &mut self.ln_temperature,
+            &mut self.a2,
+            &mut self.kurtosis,
+            &mut self.outside,
+        ] {
+            series.truncate(len);
+        }
+        for series in self.density.iter_mut() {
+            series.truncate(len);
+        }
+        if let Some(t) = self.tails.as_mut() {
+            t.velocity_count.truncate(len);
+            t.velocity_log_sum.truncate(len);
+            t.log.truncate(len);
+        }
+        if let Some(s) = self.spins.as_mut() {
+            for series in [&mut s.temperature, &mut s.ratio, &mut s.a2, &mut s.a11, &mut s.sliding_per_particle] {
+                series.truncate(len);
+            }
+        }
+        if let Some((_, series)) = self.power_moment.as_mut() {
+            series.truncate(len);
+        }
+    }
+
     /// Number of averaged snapshots (entry 0 excluded).
     pub fn samples(&self) -> usize {
         self.time.len().saturating_sub(1)
@@ -231,6 +265,10 @@ fn increments(recorders: &[Recorder], field: impl Fn(&Recorder) -> Vec<f64>) -> 
 
 pub fn temperature(recorders: &[Recorder], window: usize) -> Estimate {
     estimate_with_window(&sampled(recorders, |r| &r.temperature), window)
+}
+/// ⟨ln T⟩ over the snapshots: for a temperature beyond the range of f64.
+pub fn log_temperature(recorders: &[Recorder], window: usize) -> Estimate {
+    estimate_with_window(&sampled(recorders, |r| &r.ln_temperature), window)
 }
 pub fn a2(recorders: &[Recorder], window: usize) -> Estimate {
     estimate_with_window(&sampled(recorders, |r| &r.a2), window)
@@ -348,6 +386,8 @@ pub struct Trajectory {
     pub temperature_stderr: Vec<Option<f64>>,
     /// Replica mean of ln T (representable where T underflows).
     pub ln_temperature: Vec<f64>,
+    /// ln of `time` in the scene's units (representable where t overflows).
+    pub ln_time: Vec<f64>,
 }
 
 pub fn trajectory(recorders: &[Recorder]) -> Trajectory {
@@ -367,11 +407,13 @@ pub fn trajectory(recorders: &[Recorder]) -> Trajectory {
         temperature: Vec::new(),
         temperature_stderr: Vec::new(),
         ln_temperature: Vec::new(),
+        ln_time: Vec::new(),
     };
     for k in 0..points {
         t.collisions_per_particle.push(column(&|r| r.collisions_per_particle[k]).0);
         let (m, se) = column(&|r| r.time[k]);
         t.time.push(m);
+        t.ln_time.push(libm::log(m));
         t.time_stderr.push(se);
         let (m, se) = column(&|r| r.temperature[k]);
         t.temperature.push(m);

@@ -20,7 +20,7 @@ pub const VELOCITY_THRESHOLDS: [f64; 7] = [2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0];
 pub const MIN_TAIL_COUNT: f64 = 1000.0;
 
 /// What a replica records for the tails at each snapshot.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize, PartialEq)]
 pub struct TailRecorder {
     /// Per snapshot: counts of |c_x| > t and Σ ln(|c_x|/t), per velocity threshold.
     pub velocity_count: Vec<Vec<f64>>,
