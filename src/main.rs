@@ -153,10 +153,14 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
-    /// Validate a scene without running it.
+    /// Validate a scene (or, with --claim, a claim file at both budgets) without
+    /// running it.
     Check {
         #[command(flatten)]
         scene: SceneArgs,
+        /// The file is a claim file of the audit (verification/claims/*.toml).
+        #[arg(long)]
+        claim: bool,
     },
     /// Print the analytic predictions (PHYSICS.md §6) that apply to a scene.
     Theory {
@@ -211,7 +215,14 @@ fn main() -> ExitCode {
 
 fn execute(command: Command) -> Result<(), InputError> {
     match command {
-        Command::Check { scene } => {
+        Command::Check { scene, claim: true } => {
+            for budget in [Budget::Quick, Budget::Full] {
+                audit::claim::load(&scene.scene, budget)?;
+            }
+            println!("ok: {}: a valid claim file at both budgets", scene.scene.display());
+            Ok(())
+        }
+        Command::Check { scene, claim: false } => {
             let s = scene.load()?;
             println!(
                 "ok: {}: d = {}, N = {}, {} replicas, {} collisions per replica",
@@ -468,11 +479,13 @@ fn run_command(
     let outcome = pool.install(|| run::execute(&s, &|cpp| bar.advance(cpp), checkpoint.is_some().then_some(&control)));
     bar.finish();
     let outcome = outcome?;
+    // A checkpoint that could not be written (a full disk) fails the command, after
+    // the report, which does not depend on it.
+    let mut checkpoint_error = write_error.into_inner().expect("not poisoned");
     if checkpoint.is_some() {
-        write_checkpoint(&shared.lock().expect("not poisoned").0)?;
-    }
-    if let Some(e) = write_error.into_inner().expect("not poisoned") {
-        return Err(e);
+        if let Err(e) = write_checkpoint(&shared.lock().expect("not poisoned").0) {
+            checkpoint_error.get_or_insert(e);
+        }
     }
     let interrupted = outcome.stopped.as_ref().is_some_and(|e| e.status == 130 || e.status == 143);
     if let (Some(report), false) = (&outcome.report, interrupted) {
@@ -490,9 +503,9 @@ fn run_command(
             print!("{}", report.summary());
         }
     }
-    match outcome.stopped {
-        Some(e) => Err(e),
-        None => Ok(()),
+    match (outcome.stopped, checkpoint_error) {
+        (Some(e), _) | (None, Some(e)) => Err(e),
+        (None, None) => Ok(()),
     }
 }
 

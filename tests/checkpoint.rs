@@ -169,3 +169,47 @@ fn bad_checkpoints_are_refused() {
         assert!(!out_dir.join("report.json").exists(), "{label}");
     }
 }
+
+/// A full disk: `--out` and `--checkpoint` on a 8 KiB tmpfs. The report cannot be
+/// written: exit 2, one line, and no partial file; a checkpoint that cannot be
+/// rewritten leaves the previous complete one. Needs root to mount a tmpfs (as in
+/// CI); elsewhere it says so and checks nothing.
+#[test]
+fn full_disk_leaves_no_partial_file() {
+    let (dir, scene) = setup("full");
+    let mount = dir.join("tiny");
+    std::fs::create_dir_all(&mount).unwrap();
+    let m = mount.to_str().unwrap();
+    let mounted = Command::new("mount").args(["-t", "tmpfs", "-o", "size=8k", "tmpfs", m]).stderr(Stdio::null()).status();
+    if !mounted.is_ok_and(|s| s.success()) {
+        println!("skipped: cannot mount a tmpfs here (not root?); the atomic writes are still covered by the other tests");
+        return;
+    }
+    let result = std::panic::catch_unwind(|| {
+        let out = mount.join("out");
+        let o = granular(&["run", &scene, "--set", "sampling.samples=10", "--set", "particles=2000", "--out", out.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        println!("--out on a full disk: status {:?}: {}", o.status.code(), stderr.trim());
+        assert_eq!(o.status.code(), Some(2));
+        assert_eq!(stderr.trim().lines().count(), 1);
+        assert!(stderr.contains("No space left"));
+        assert_eq!(std::fs::read_dir(&out).unwrap().count(), 0, "a partial file was left");
+        let ckpt = mount.join("run.ckpt");
+        let o = granular(&["run", &scene, "--set", "sampling.samples=10", "--set", "particles=2000", "--checkpoint", ckpt.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        println!("--checkpoint on a full disk: status {:?}: {}", o.status.code(), stderr.trim());
+        assert_eq!(o.status.code(), Some(2));
+        assert!(o.stdout.starts_with(b"checkpoint test"), "the report is still printed");
+        // What is there is a complete earlier checkpoint, or nothing.
+        if ckpt.exists() {
+            let again = granular(&["run", "--resume", ckpt.to_str().unwrap(), "--checkpoint", dir.join("elsewhere.ckpt").to_str().unwrap()]);
+            assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
+        }
+        let leftovers: Vec<_> = std::fs::read_dir(&mount).unwrap().map(|e| e.unwrap().file_name()).filter(|n| n.to_string_lossy().contains(".tmp")).collect();
+        assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+    });
+    let _ = Command::new("umount").arg(m).status();
+    if let Err(e) = result {
+        std::panic::resume_unwind(e);
+    }
+}
