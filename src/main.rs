@@ -79,8 +79,9 @@ enum Command {
     Report {
         /// Which report: `thermostat` (a2(α), crossings, balance, Haff, convergence),
         /// `rrc` (random restitution: tails, shape against R, R*) or `rough` (rough
-        /// particles: T_rot/T_tr, a2 and kurtosis over (α_n, α_t), 2D and 3D).
-        #[arg(value_parser = ["thermostat", "rrc", "rough"])]
+        /// particles: T_rot/T_tr, a2 and kurtosis over (α_n, α_t), 2D and 3D) or
+        /// `extreme` (stiff, degenerate and huge cases).
+        #[arg(value_parser = ["thermostat", "rrc", "rough", "extreme"])]
         which: String,
         /// quick (about a minute) or full (the committed report).
         #[arg(long, default_value = "quick", value_parser = ["quick", "full"])]
@@ -252,12 +253,13 @@ fn execute(command: Command) -> Result<(), InputError> {
             Ok(())
         }
         Command::Report { which, budget, out } => {
-            use granular::verification::{rough, rrc, thermostat};
+            use granular::verification::{extreme, rough, rrc, thermostat};
             let budget = budget_of(&budget);
             let progress = |step: &str| eprintln!("{step}");
             let written = match which.as_str() {
                 "rrc" => rrc::write_report(budget, &out, &progress).map(|_| "rrc.md"),
                 "rough" => rough::write_report(budget, &out, &progress).map(|_| "rough.md"),
+                "extreme" => extreme::write_report(budget, &out, &progress).map(|_| "extreme.md"),
                 _ => thermostat::write_report(budget, &out, &progress).map(|_| "thermostat.md"),
             };
             let file = written.map_err(|e| InputError::new("report", "", e))?;

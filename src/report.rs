@@ -31,7 +31,8 @@ pub struct Report {
     /// Tail statistics of the random-restitution models.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tails: Option<Tails>,
-    /// T(t) at the snapshots of a cooling run.
+    /// T(t) at the snapshots (replica means): the decay of a cooling run, the
+    /// approach to or drift from a steady state.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub trajectory: Option<Trajectory>,
     pub diagnostics: Diagnostics,

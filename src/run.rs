@@ -406,9 +406,11 @@ pub fn initial_temperature(scene: &Scene) -> f64 {
 }
 
 /// How far ln T may move over the sampled window of a driven run before it counts as
-/// drifting (with the drift also beyond `DRIFT_SIGMAS` standard errors): 10 %, far
-/// above the fluctuations of a steady state of N ≥ 100 particles.
-pub const DRIFT_TOLERANCE: f64 = 0.1;
+/// drifting, when the drift is also beyond `DRIFT_SIGMAS` standard errors: 2 %. A
+/// steady state's T wanders by less over a window long against its correlation
+/// time; a window shorter than that (a near-elastic gas) cannot tell a wander from a
+/// relaxation and is rightly warned about.
+pub const DRIFT_TOLERANCE: f64 = 0.02;
 
 /// Standard errors beyond which a drift of ln T is significant.
 pub const DRIFT_SIGMAS: f64 = 5.0;
@@ -698,7 +700,7 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
         }
         observables.insert("energy_drift_rate", d.rate);
     }
-    let trajectory = (matches!(scene.forcing, ForcingSpec::None {}) || drift.is_some()).then(|| observe::trajectory(&recorders));
+    let trajectory = Some(observe::trajectory(&recorders));
     let theory = reduced_predictions(scene).into_iter().map(|(k, v, _)| (k, v)).collect();
     let mut totals = Counters::default();
     for (c, _, _) in &results {

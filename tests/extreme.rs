@@ -205,3 +205,69 @@ fn runaway_stops_with_status_3_after_writing() {
     assert!(report["observables"]["energy_drift_rate"]["mean"].as_f64().unwrap() > 0.0);
     assert!(report["observables"]["temperature"]["mean"].is_null());
 }
+
+/// The smallest gases: a lone pair (N = 2) in free cooling loses exactly the mean
+/// of ln(1 − (1 − α²)cos²θ) per collision over the impact-angle law (closed forms in
+/// `verification::extreme::pair_log_decay`, checked here by quadrature too), in
+/// d = 1 (no variance: 2 ln α), 2 and 3; N = 2 and 3 under noise keep the exact
+/// energy balance dissipation = dD(1 − 1/N).
+#[test]
+fn two_and_three_particles() {
+    use granular::verification::extreme::{pair_log_decay, small_systems};
+    // The closed forms against a midpoint quadrature of their integrals.
+    let alpha: f64 = 0.6;
+    let c = 1.0 - alpha * alpha;
+    let m = 200_000;
+    let q2: f64 = (0..m).map(|k| libm::log(alpha * alpha + c * ((k as f64 + 0.5) / m as f64).powi(2))).sum::<f64>() / m as f64;
+    let q3: f64 = (0..m).map(|k| libm::log(1.0 - c * (k as f64 + 0.5) / m as f64)).sum::<f64>() / m as f64;
+    println!("pair decay d = 2: closed {:.9}, quadrature {q2:.9}; d = 3: closed {:.9}, quadrature {q3:.9}", pair_log_decay(alpha, 2), pair_log_decay(alpha, 3));
+    assert!((pair_log_decay(alpha, 2) - q2).abs() < 1e-8 && (pair_log_decay(alpha, 3) - q3).abs() < 1e-8);
+    for (name, measured, stderr, expected, _) in small_systems(granular::verification::Budget::Quick) {
+        check(&name, measured, stderr, expected, granular::verification::extreme::K, 1e-12);
+    }
+}
+
+/// Majorant exceedances forced by cutting the majorant at every maintenance: they
+/// are counted, and the shifts of T and a2 they cause stay within K σ plus their
+/// first-order estimate (each exceedance under-weights one collision by at most
+/// 1 − 1/worst: relative shift ≲ rate × (worst − 1)). Every shipped scene has none.
+#[test]
+fn forced_majorant_exceedances_are_counted_and_their_bias_is_small() {
+    use granular::verification::extreme::{forced_exceedances, K};
+    for factor in [0.5, 0.2] {
+        let (rate, worst, (dt, dt_se), (da, da_se), _) = forced_exceedances(granular::verification::Budget::Quick, factor);
+        println!("cut {factor}: {rate:.2e} exceedances per collision, worst {worst:.2}; ΔT/T = {dt:+.2e} ± {dt_se:.1e}, Δa2 = {da:+.2e} ± {da_se:.1e}");
+        assert!(rate > 0.0 && worst > 1.0, "no exceedance was forced");
+        let estimate = rate * (worst - 1.0);
+        check(&format!("ΔT/T with the majorant cut to {factor}"), dt, dt_se, 0.0, K, estimate);
+        check(&format!("Δa2 with the majorant cut to {factor}"), da, da_se, 0.0, K, estimate);
+    }
+    for scene in ["thermostat-2d", "free-cooling-2d", "rough-3d", "multiplicative-2d"] {
+        let path = format!("{}/scenes/{scene}.toml", env!("CARGO_MANIFEST_DIR"));
+        let mut s = Scene::load(std::path::Path::new(&path), &[]).unwrap();
+        s.sampling.samples = s.sampling.samples.min(20);
+        let r = run(&s);
+        println!("{scene}: {} exceedances", r.diagnostics.majorant_exceedances);
+        assert_eq!(r.diagnostics.majorant_exceedances, 0, "{scene}");
+    }
+}
+
+/// The correlated sampler as g̃ → 0 (down to 10⁻¹⁰⁰): finite draws, and α·g̃ tends
+/// to |N(0, R/2)| of mean √(R/π) (4σ).
+#[test]
+fn correlated_sampler_at_vanishing_speed() {
+    for (g, m, se, expected) in granular::verification::extreme::correlated_small_speeds(200_000) {
+        if g <= 1e-6 {
+            check(&format!("mean α·g̃ at g̃ = {g:e}"), m, se, expected, 4.0, 0.0);
+        }
+    }
+}
+
+/// α = 0.999 in d = 1 from T0 = 4 T_st: a 20-collision warm-up is far shorter than
+/// the relaxation, and the drift warning says so.
+#[test]
+fn too_short_warmup_is_detected() {
+    let (tau, tau_se, expected, warned, _) = granular::verification::extreme::slow_relaxation(granular::verification::Budget::Quick, 1);
+    println!("relaxation time {tau:.1} ± {tau_se:.1} collisions per particle (ODE {expected:.1})");
+    assert!(warned, "the too-short warm-up went unnoticed");
+}

@@ -2,6 +2,7 @@
 //! analytic checks of the test suite at larger budgets, written up as a Markdown
 //! report with SVG figures. The scene builders here are also what the tests use.
 
+pub mod extreme;
 pub mod figures;
 pub mod plot;
 pub mod rough;
@@ -49,10 +50,16 @@ fn scene(d: usize, alpha: f64, n: usize, r: usize, samples: usize, seed: u64, fo
 /// at T0 = 1 (snapshots 0.5 collisions per particle apart).
 #[allow(clippy::too_many_arguments)]
 pub fn built_in(d: usize, collision: &str, forcing: &str, n: usize, r: usize, samples: usize, seed: u64, warmup: f64) -> Scene {
+    try_built_in(d, collision, forcing, n, r, samples, seed, warmup).expect("built-in scenes are valid")
+}
+
+/// As [`built_in`], for parameters that validation may refuse.
+#[allow(clippy::too_many_arguments)]
+pub fn try_built_in(d: usize, collision: &str, forcing: &str, n: usize, r: usize, samples: usize, seed: u64, warmup: f64) -> Result<Scene, crate::InputError> {
     let text = format!(
         "dimension = {d}\nparticles = {n}\nreplicas = {r}\nseed = {seed}\ninitial_temperature = 1.0\n\
          [collision]\n{collision}\n[forcing]\n{forcing}\n\
          [sampling]\nwarmup = {warmup}\nsamples = {samples}\ninterval = 0.5\n"
     );
-    Scene::parse(&text, "built-in scene", &[]).expect("built-in scenes are valid")
+    Scene::parse(&text, "built-in scene", &[])
 }
