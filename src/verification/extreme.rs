@@ -279,7 +279,7 @@ pub fn slow_relaxation(budget: Budget, d: usize) -> (f64, f64, f64, bool, Vec<Ca
             1.0 / (1.0 - alpha * alpha)
         ),
         pass: checked.then(|| pass(m, se, e, 0.0)),
-        steady: steady(&report),
+        steady: format!("relaxes from 4 T_st by design (then: {})", steady(&report)),
         wall_seconds: start.elapsed().as_secs_f64(),
     };
     let measured_tau = m;
