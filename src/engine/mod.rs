@@ -325,17 +325,28 @@ where
                 prefetch(&particles.clock[b]);
                 t += rng::exponential(rng) * mean_wait;
                 let before = if R::NEEDS_MEAN_SQUARE || F::COUNTS_INJECTION { pair_square(particles, i, j) } else { 0.0 };
-                let dt = t - particles.clock[i];
-                forcing.advance(&mut particles.velocity[i], dt, rng);
-                if R::HAS_SPIN {
-                    forcing.advance_spin(<Dim<D> as Geometry>::spin_components_mut(&mut particles.spin[i]), dt, rng);
+                let (dt_i, dt_j) = (t - particles.clock[i], t - particles.clock[j]);
+                if F::INTERLEAVED {
+                    // i ≠ j: two disjoint elements of the velocity array.
+                    let (low, high) = particles.velocity.split_at_mut(i.max(j));
+                    let (first, second) = (&mut low[i.min(j)], &mut high[0]);
+                    let (vi, vj) = if i < j { (first, second) } else { (second, first) };
+                    forcing.advance_pair(vi, dt_i, vj, dt_j, rng);
+                    if R::HAS_SPIN {
+                        forcing.advance_spin(<Dim<D> as Geometry>::spin_components_mut(&mut particles.spin[i]), dt_i, rng);
+                        forcing.advance_spin(<Dim<D> as Geometry>::spin_components_mut(&mut particles.spin[j]), dt_j, rng);
+                    }
+                } else {
+                    forcing.advance(&mut particles.velocity[i], dt_i, rng);
+                    if R::HAS_SPIN {
+                        forcing.advance_spin(<Dim<D> as Geometry>::spin_components_mut(&mut particles.spin[i]), dt_i, rng);
+                    }
+                    forcing.advance(&mut particles.velocity[j], dt_j, rng);
+                    if R::HAS_SPIN {
+                        forcing.advance_spin(<Dim<D> as Geometry>::spin_components_mut(&mut particles.spin[j]), dt_j, rng);
+                    }
                 }
                 particles.clock[i] = t;
-                let dt = t - particles.clock[j];
-                forcing.advance(&mut particles.velocity[j], dt, rng);
-                if R::HAS_SPIN {
-                    forcing.advance_spin(<Dim<D> as Geometry>::spin_components_mut(&mut particles.spin[j]), dt, rng);
-                }
                 particles.clock[j] = t;
                 if R::NEEDS_MEAN_SQUARE || F::COUNTS_INJECTION {
                     let gain = pair_square(particles, i, j) - before;

@@ -27,6 +27,20 @@ pub trait Forcing: Clone + Send + Sync {
     /// Advances one particle's velocity over an interval `dt` of physical time.
     fn advance<const D: usize>(&self, velocity: &mut [f64; D], dt: f64, rng: &mut Stream);
 
+    /// Advances the two particles of a candidate, `a` over `dt_a` then `b` over
+    /// `dt_b`, as two calls of `advance` do. A forcing whose integration is a chain
+    /// of dependent sub-steps (multiplicative) interleaves the two chains, which the
+    /// CPU then runs side by side; `INTERLEAVED` says the engine should call this
+    /// instead of `advance` twice.
+    #[inline(always)]
+    fn advance_pair<const D: usize>(&self, a: &mut [f64; D], dt_a: f64, b: &mut [f64; D], dt_b: f64, rng: &mut Stream) {
+        self.advance(a, dt_a, rng);
+        self.advance(b, dt_b, rng);
+    }
+
+    /// Whether the engine advances candidates with `advance_pair` (see there).
+    const INTERLEAVED: bool = false;
+
     /// Advances one particle's reduced spin components over `dt` (rules with spins
     /// only; nothing for forcings that act on translations alone).
     #[inline(always)]

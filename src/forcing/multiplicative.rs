@@ -64,6 +64,62 @@ impl Multiplicative {
     }
 }
 
+impl Multiplicative {
+    /// The k = ⌈Δt/h⌉ equal sub-steps covering Δt, and their kick scale √(2D0Δt/k).
+    #[inline(always)]
+    fn substeps(&self, dt: f64) -> (u64, f64) {
+        // ⌈Δt/h⌉ ≥ 1 without a call to `ceil` (not inlined on baseline x86-64).
+        let x = dt / self.substep;
+        let floor = x as u64;
+        let k = (floor + ((floor as f64) < x) as u64).max(1);
+        (k, (2.0 * self.strength * dt / k as f64).sqrt())
+    }
+
+    /// One sub-step: each component ± scale·|v|^δ, the sign a fair coin (the
+    /// two-point increment of the simplified weak Euler scheme; + for a set bit).
+    #[inline(always)]
+    fn substep_of<const D: usize>(&self, velocity: &mut [f64; D], scale: f64, bits: &mut Bits, rng: &mut Stream) {
+        let v2: f64 = velocity.iter().map(|x| x * x).sum();
+        let amplitude = scale * self.power.of(v2);
+        let signs = bits.take(D as u32, rng);
+        for (k, v) in velocity.iter_mut().enumerate() {
+            // A sign from a table, not a branch: a branch on a random bit
+            // mispredicts half the time.
+            *v += amplitude * SIGN[(signs >> k) as usize & 1];
+        }
+    }
+}
+
+/// −1 for a clear bit, +1 for a set one.
+const SIGN: [f64; 2] = [-1.0, 1.0];
+
+/// Random bits from whole 64-bit words of the stream, a few at a time.
+struct Bits {
+    word: u64,
+    left: u32,
+}
+
+impl Bits {
+    #[inline(always)]
+    fn new(rng: &mut Stream) -> Self {
+        Bits { word: rng.next_u64(), left: 64 }
+    }
+
+    /// `n` ≤ 64 fresh bits in the low bits of the result (a new word when fewer
+    /// than `n` are left; the rest of the old one is dropped).
+    #[inline(always)]
+    fn take(&mut self, n: u32, rng: &mut Stream) -> u64 {
+        if self.left < n {
+            self.word = rng.next_u64();
+            self.left = 64;
+        }
+        let out = self.word;
+        self.word = self.word.checked_shr(n).unwrap_or(0);
+        self.left -= n;
+        out
+    }
+}
+
 impl Forcing for Multiplicative {
     const LAZY: bool = true;
     const SCALE_FREE: bool = false;
@@ -83,23 +139,37 @@ impl Forcing for Multiplicative {
             }
             return;
         }
-        let k = (dt / self.substep).ceil().max(1.0) as u64;
-        let scale = (2.0 * self.strength * dt / k as f64).sqrt();
-        let mut bits = rng.next_u64();
-        let mut left = 64u32;
+        let (k, scale) = self.substeps(dt);
+        let mut bits = Bits::new(rng);
         for _ in 0..k {
-            let v2: f64 = velocity.iter().map(|x| x * x).sum();
-            let amplitude = scale * self.power.of(v2);
-            for v in velocity.iter_mut() {
-                if left == 0 {
-                    bits = rng.next_u64();
-                    left = 64;
-                }
-                // ±amplitude: the two-point increment of the simplified weak Euler scheme.
-                *v += if bits & 1 == 1 { amplitude } else { -amplitude };
-                bits >>= 1;
-                left -= 1;
-            }
+            self.substep_of(velocity, scale, &mut bits, rng);
+        }
+    }
+
+    const INTERLEAVED: bool = true;
+
+    /// The two particles' sub-steps interleaved, one of each in turn while both
+    /// have some left: two independent dependency chains (|v|² → |v|^δ → kick) that
+    /// the CPU overlaps. The same scheme as `advance`, other draws. At δ = 0, the
+    /// exact increments of `advance` in its order (those of `white-noise`).
+    #[inline(always)]
+    fn advance_pair<const D: usize>(&self, a: &mut [f64; D], dt_a: f64, b: &mut [f64; D], dt_b: f64, rng: &mut Stream) {
+        if self.delta == 0.0 || dt_a <= 0.0 || dt_b <= 0.0 {
+            self.advance(a, dt_a, rng);
+            self.advance(b, dt_b, rng);
+            return;
+        }
+        let ((ka, sa), (kb, sb)) = (self.substeps(dt_a), self.substeps(dt_b));
+        let mut bits = Bits::new(rng);
+        for _ in 0..ka.min(kb) {
+            self.substep_of(a, sa, &mut bits, rng);
+            self.substep_of(b, sb, &mut bits, rng);
+        }
+        for _ in ka.min(kb)..ka {
+            self.substep_of(a, sa, &mut bits, rng);
+        }
+        for _ in ka.min(kb)..kb {
+            self.substep_of(b, sb, &mut bits, rng);
         }
     }
 
@@ -119,30 +189,39 @@ impl Forcing for Multiplicative {
 #[derive(Clone, Debug)]
 pub struct PowerTable {
     p: f64,
-    mantissa: Vec<f64>,
-    exponent: Vec<f64>,
+    /// m^p at m = 1 + k/4096, k = 0 … 4096 (fixed sizes: the indices below need no
+    /// bounds checks).
+    mantissa: Box<[f64; MANTISSA_POINTS + 1]>,
+    /// 2^(ep) for every biased exponent e.
+    exponent: Box<[f64; 2048]>,
 }
 
 const MANTISSA_BITS: u32 = 12;
+const MANTISSA_POINTS: usize = 1 << MANTISSA_BITS;
 
 impl PowerTable {
     pub fn new(p: f64) -> Self {
-        let m = 1usize << MANTISSA_BITS;
-        let mantissa = (0..=m).map(|k| libm::pow(1.0 + k as f64 / m as f64, p)).collect();
-        let exponent = (0..2047).map(|e| libm::pow(2.0, (e as f64 - 1023.0) * p)).collect();
-        PowerTable { p, mantissa, exponent }
+        let m = MANTISSA_POINTS;
+        let mantissa: Vec<f64> = (0..=m).map(|k| libm::pow(1.0 + k as f64 / m as f64, p)).collect();
+        let exponent: Vec<f64> = (0..2048).map(|e| libm::pow(2.0, (e as f64 - 1023.0) * p)).collect();
+        PowerTable {
+            p,
+            mantissa: mantissa.into_boxed_slice().try_into().expect("4097 points"),
+            exponent: exponent.into_boxed_slice().try_into().expect("2048 exponents"),
+        }
     }
 
     #[inline(always)]
     pub fn of(&self, x: f64) -> f64 {
         let bits = x.to_bits();
-        let biased = ((bits >> 52) & 0x7ff) as usize;
+        let biased = (bits >> 52) as usize & 0x7ff;
         if biased == 0 || biased == 0x7ff {
             return if x == 0.0 { 0.0 } else { libm::pow(x, self.p) };
         }
-        let fraction = bits & ((1u64 << 52) - 1);
-        let index = (fraction >> (52 - MANTISSA_BITS)) as usize;
-        let rest = (fraction & ((1u64 << (52 - MANTISSA_BITS)) - 1)) as f64 * (1.0 / (1u64 << (52 - MANTISSA_BITS)) as f64);
+        let index = (bits >> (52 - MANTISSA_BITS)) as usize & (MANTISSA_POINTS - 1);
+        // Through i64 (the value is below 2⁴⁰): one conversion instruction, where
+        // u64 → f64 takes several.
+        let rest = (bits & ((1u64 << (52 - MANTISSA_BITS)) - 1)) as i64 as f64 * (1.0 / (1u64 << (52 - MANTISSA_BITS)) as f64);
         let (a, b) = (self.mantissa[index], self.mantissa[index + 1]);
         (a + (b - a) * rest) * self.exponent[biased]
     }
