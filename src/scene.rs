@@ -546,14 +546,16 @@ impl Scene {
         }
         let total = (s.warmup + s.samples as f64 * s.interval) * self.particles as f64 / 2.0;
         if let (ForcingSpec::None {}, CollisionSpec::Constant { alpha }) = (&self.forcing, &self.collision) {
-            // Free cooling lowers ln T by about (1−α²)/d per collision per particle:
-            // beyond e^(−600) the physical temperature and time leave the range of f64.
+            // Free cooling lowers ln T by about (1−α²)/d per collision per particle.
+            // T itself is stored through its logarithm, but the physical time grows as
+            // T^(−1/2) and is kept as a plain number: beyond e^(−600) it would approach
+            // the range of f64.
             let depth = (1.0 - alpha * alpha) / self.dimension as f64 * (s.warmup + s.samples as f64 * s.interval);
             if depth > MAX_COOLING_DEPTH {
                 return err(
                     "sampling",
                     format!(
-                        "free cooling over {} collisions per particle would lower T by e^(−{depth:.0}), below the range of f64; allowed: (1−α²)/d × (warmup + samples × interval) ≤ {MAX_COOLING_DEPTH}",
+                        "free cooling over {} collisions per particle would lower T by e^(−{depth:.0}), and its time (∝ T^(−1/2)) would approach the range of f64; allowed: (1−α²)/d × (warmup + samples × interval) ≤ {MAX_COOLING_DEPTH}",
                         s.warmup + s.samples as f64 * s.interval
                     ),
                 );
