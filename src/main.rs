@@ -410,8 +410,8 @@ fn run_command(
 ) -> Result<(), InputError> {
     use granular::checkpoint_file::RunCheckpoint;
     use std::sync::Mutex;
-    if !(every.is_finite() && every > 0.0) {
-        return Err(InputError::new("--every", every.to_string(), "must be a positive number of seconds"));
+    if !(every > 0.0 && every <= 1e7) {
+        return Err(InputError::new("--every", every.to_string(), "must be a number of seconds in (0, 1e7]"));
     }
     let resumed = resume.as_deref().map(RunCheckpoint::read).transpose()?;
     let s = match (&args, &resumed) {
@@ -434,6 +434,16 @@ fn run_command(
     let pool = thread_pool(threads)?;
     if let Some(dir) = &out {
         ensure_writable_dir(dir)?;
+    }
+    // A fresh run never overwrites a checkpoint: it may be the only copy of a long run.
+    if let (Some(path), None) = (&checkpoint, &resume) {
+        if path.exists() {
+            return Err(InputError::new(
+                path.display().to_string(),
+                "",
+                "the checkpoint file exists: continue it with --resume, or remove it to start again",
+            ));
+        }
     }
     let checkpoint = checkpoint.or_else(|| resume.clone());
     let states: Vec<Option<run::ReplicaState>> = {
@@ -506,6 +516,8 @@ fn run_command(
         }
     }
     match (outcome.stopped, checkpoint_error) {
+        // Interrupted, but the state could not be saved: that is what the user must know.
+        (Some(e), Some(c)) if e.status == 130 || e.status == 143 => Err(c),
         (Some(e), _) | (None, Some(e)) => Err(e),
         (None, None) => Ok(()),
     }

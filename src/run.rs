@@ -169,8 +169,8 @@ pub struct Control<'a> {
     pub resume: Vec<ReplicaState>,
 }
 
-/// A run that ended: its report (absent if it stopped before the first averaged
-/// snapshot) and, if it stopped early, why (exit status 3, or 130/143 when
+/// A run that ended: its report (absent if it stopped before two averaged
+/// snapshots) and, if it stopped early, why (exit status 3, or 130/143 when
 /// interrupted).
 pub struct Outcome {
     pub report: Option<Report>,
@@ -237,7 +237,7 @@ where
     });
     let stopped = stopped.map(|mut e| {
         if report.is_none() && e.status == 3 {
-            e.message.push_str("; nothing was measured (the run stopped before its second snapshot)");
+            e.message.push_str("; nothing was measured (the run stopped before two averaged snapshots)");
         }
         e
     });
@@ -342,7 +342,8 @@ where
         let target = scene.snapshot_target(k);
         while engine.counters().collisions < target {
             if let Some(c) = control {
-                let interrupted = c.stop.load(Ordering::Relaxed);
+                // Acquire: the handler stores the status before the flag.
+                let interrupted = c.stop.load(Ordering::Acquire);
                 if interrupted || last_save.elapsed() >= c.every {
                     (c.save)(ReplicaState { replica, engine: engine.checkpoint(), recorder: recorder.clone(), next_snapshot: k });
                     last_save = Instant::now();
@@ -670,8 +671,9 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
             Some(_) if name == "temperature" || name == "temperature_translational" => {
                 // A temperature beyond f64 even in reduced units (a gas heating without
                 // bound): its logarithm is still measured.
-                observables.insert("log_temperature", observe::log_temperature(&recorders, window));
-                Err("not representable in f64; see log_temperature".to_string())
+                let log = crate::units::log_name(name);
+                observables.insert(log, observe::log_temperature(&recorders, window));
+                Err(format!("not representable in f64; see {log}"))
             }
             Some(x) => Err(format!("the estimate is not finite (mean {}, error {}): the data are degenerate", x.mean, x.stderr)),
         };
@@ -782,7 +784,7 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
             acceptance: totals.collisions as f64 / totals.candidates.max(1) as f64,
             collisions_per_second: totals.collisions as f64 / wall_seconds,
             bytes_per_particle: results[0].2,
-            samples_per_replica: scene.sampling.samples,
+            samples_per_replica: recorders[0].samples(),
             warnings,
         },
     }

@@ -143,17 +143,13 @@ impl Units {
                 continue;
             }
             let ln_u = self.ln_unit(a, b);
-            match physical(e.mean, ln_u) {
-                Some(mean) => {
-                    let u = libm::exp(ln_u);
-                    *e = Estimate {
-                        mean,
-                        stderr: e.stderr * u,
-                        stderr_between_replicas: e.stderr_between_replicas.map(|s| s * u),
-                        ..*e
-                    };
+            let stderr = physical(e.stderr, ln_u);
+            let between = e.stderr_between_replicas.map(|s| physical(s, ln_u));
+            match (physical(e.mean, ln_u), stderr, between) {
+                (Some(mean), Some(stderr), None | Some(Some(_))) => {
+                    *e = Estimate { mean, stderr, stderr_between_replicas: between.flatten(), ..*e };
                 }
-                None if e.mean > 0.0 => {
+                _ if e.mean > 0.0 => {
                     let log = Estimate {
                         mean: libm::log(e.mean) + ln_u,
                         stderr: e.stderr / e.mean,
@@ -163,7 +159,7 @@ impl Units {
                     logs.push((*name, log));
                     *e = Estimate::missing();
                 }
-                None => *e = Estimate::missing(),
+                _ => *e = Estimate::missing(),
             }
         }
         // Logarithms measured directly (a reduced value that itself overflowed).

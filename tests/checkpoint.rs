@@ -125,8 +125,8 @@ fn sigkill_loses_at_most_one_interval() {
     assert_same(&whole, &resumed);
 }
 
-/// Truncated, altered, foreign and missing checkpoints: exit 2, one line naming the
-/// file, nothing written.
+/// Truncated, altered, foreign and missing checkpoints, and a fresh run that would
+/// overwrite one: exit 2, one line naming the file, nothing written.
 #[test]
 fn bad_checkpoints_are_refused() {
     let (dir, scene) = setup("bad");
@@ -155,6 +155,8 @@ fn bad_checkpoints_are_refused() {
         (vec!["run".into(), "--resume".into(), scene.clone()], "not a checkpoint"),
         (vec!["run".into(), scene.clone(), "--checkpoint".into(), "/nonexistent/dir/x.ckpt".into()], "unwritable"),
         (vec!["run".into(), scene.clone(), "--checkpoint".into(), f.into(), "--every".into(), "0".into()], "interval 0"),
+        (vec!["run".into(), scene.clone(), "--checkpoint".into(), dir.join("new.ckpt").display().to_string(), "--every".into(), "1e20".into()], "interval 1e20"),
+        (vec!["run".into(), scene.clone(), "--checkpoint".into(), f.into()], "a fresh run onto an existing checkpoint"),
     ];
     for (args, label) in cases {
         let out_dir = dir.join("out");
