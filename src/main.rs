@@ -6,7 +6,7 @@ use granular::{audit, run, InputError, Scene};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
 use std::time::{Duration, Instant};
 
 #[derive(Parser)]
@@ -523,21 +523,17 @@ fn run_command(
     }
 }
 
-/// Set by SIGINT or SIGTERM once `install_stop_handlers` has run.
-static STOP: AtomicBool = AtomicBool::new(false);
+/// The exit status a signal asked for (130 SIGINT, 143 SIGTERM; 0: none yet), once
+/// `install_stop_handlers` has run.
+static STOP: AtomicU8 = AtomicU8::new(0);
 
 /// SIGINT and SIGTERM ask every replica to save its state and stop (exit status
 /// 130 and 143); without a checkpoint the default handlers stay (the run dies).
 fn install_stop_handlers() {
     #[cfg(unix)]
     for (signal, status) in [(signal_hook::consts::SIGINT, 130u8), (signal_hook::consts::SIGTERM, 143u8)] {
-        // SAFETY: the handler only stores to atomics, which is async-signal-safe.
-        let registered = unsafe {
-            signal_hook::low_level::register(signal, move || {
-                run::STOP_STATUS.store(status, Ordering::SeqCst);
-                STOP.store(true, Ordering::SeqCst);
-            })
-        };
+        // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
+        let registered = unsafe { signal_hook::low_level::register(signal, move || STOP.store(status, Ordering::Relaxed)) };
         if let Err(e) = registered {
             eprintln!("warning: cannot install the handler of signal {signal}: {e}; an interruption will lose the run since the last checkpoint");
         }

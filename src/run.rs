@@ -15,7 +15,7 @@ use std::sync::Arc;
 use crate::theory;
 use crate::units::Units;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicU8, Ordering};
 use std::time::{Duration, Instant};
 use serde::{Deserialize, Serialize};
 
@@ -160,11 +160,12 @@ pub struct ReplicaState {
 
 /// Outside control of a run (the CLI's checkpoints): each replica hands its state to
 /// `save` at a chunk boundary at most every `every`, and once more before it stops
-/// when `stop` is set; `resume` holds states to continue from (replicas without
-/// one start afresh). Neither changes any result.
+/// when `stop` is set (to the exit status the run should end with: 130 for SIGINT,
+/// 143 for SIGTERM; 0 means go on); `resume` holds states to continue from
+/// (replicas without one start afresh). Neither changes any result.
 pub struct Control<'a> {
     pub every: Duration,
-    pub stop: &'a AtomicBool,
+    pub stop: &'a AtomicU8,
     pub save: &'a (dyn Fn(ReplicaState) + Sync),
     pub resume: Vec<ReplicaState>,
 }
@@ -310,9 +311,6 @@ enum Stop {
 /// declared to have no steady state (multiplicative driving).
 pub const RUNAWAY_FACTOR: f64 = 1e6;
 
-/// Which signal set `Control::stop`: the CLI stores 130 or 143 here before setting it.
-pub static STOP_STATUS: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8::new(130);
-
 /// Warm-up, then `samples` snapshots `interval` apart, from snapshot `next` on (0 for
 /// a fresh replica). Between snapshots the engine runs in chunks of one collision
 /// per particle, with maintenance after each; the chunk boundaries depend only on the
@@ -342,14 +340,14 @@ where
         let target = scene.snapshot_target(k);
         while engine.counters().collisions < target {
             if let Some(c) = control {
-                // Acquire: the handler stores the status before the flag.
-                let interrupted = c.stop.load(Ordering::Acquire);
+                let status = c.stop.load(Ordering::Relaxed);
+                let interrupted = status != 0;
                 if interrupted || last_save.elapsed() >= c.every {
                     (c.save)(ReplicaState { replica, engine: engine.checkpoint(), recorder: recorder.clone(), next_snapshot: k });
                     last_save = Instant::now();
                 }
                 if interrupted {
-                    stop = Some(Stop::Interrupted(STOP_STATUS.load(Ordering::Relaxed)));
+                    stop = Some(Stop::Interrupted(status));
                     break 'snapshots;
                 }
             }

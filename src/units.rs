@@ -162,12 +162,11 @@ impl Units {
                 _ => *e = Estimate::missing(),
             }
         }
-        // Logarithms measured directly (a reduced value that itself overflowed).
+        // Logarithms measured directly (a reduced value that itself overflowed; its
+        // plain entry is null, so the loop above made no log of it).
         for (name, e) in report.observables.iter_mut() {
-            if let Some(base) = name.strip_prefix("log_") {
-                if let (Some((a, b)), false) = (dimension(base), logs.iter().any(|(n, _)| *n == base)) {
-                    e.mean += self.ln_unit(a, b);
-                }
+            if let Some((a, b)) = name.strip_prefix("log_").and_then(dimension) {
+                e.mean += self.ln_unit(a, b);
             }
         }
         for (name, log) in logs {

@@ -70,51 +70,37 @@ fn other_seed_or_replica_count_other_digest() {
 /// exactly the bits of an uninterrupted one.
 #[test]
 fn checkpoint_resume_is_bit_identical() {
-    let config = EngineConfig { particles: 300, density: 1.0, initial_temperature: 1.3, rescale_band: granular::engine::RESCALE_BAND, initial_spin_variance: 0.0 };
-    let rule = Constant { alpha: 0.6 };
-    let noise = WhiteNoise::translational(0.8);
-    let mut straight = Engine::<_, _, 3>::new(rule, noise, config, replica_stream(5, 1));
+    resume_matches(Constant { alpha: 0.6 }, WhiteNoise::translational(0.8), 0.0, 5);
+}
+
+/// A replica checkpointed after 2000 collisions (through JSON) and resumed ends, after
+/// 4000, in exactly the state of the uninterrupted one.
+fn resume_matches<R: granular::collision::CollisionRule<3> + Copy, F: granular::forcing::Forcing>(rule: R, forcing: F, spin_variance: f64, seed: u64) {
+    let config = EngineConfig { particles: 300, density: 1.0, initial_temperature: 1.3, rescale_band: granular::engine::RESCALE_BAND, initial_spin_variance: spin_variance };
+    let mut straight = Engine::<_, _, 3>::new(rule, forcing.clone(), config, replica_stream(seed, 1));
     let mut split = straight.clone();
     straight.run_collisions(2000).unwrap();
     straight.maintain();
     straight.run_collisions(4000).unwrap();
-
     split.run_collisions(2000).unwrap();
     split.maintain();
     let json = serde_json::to_string(&split.checkpoint()).unwrap();
     let restored: granular::engine::Checkpoint = serde_json::from_str(&json).unwrap();
-    let mut resumed = Engine::<_, _, 3>::resume(rule, noise, &restored).unwrap();
+    let mut resumed = Engine::<_, _, 3>::resume(rule, forcing, &restored).unwrap();
     assert_eq!(resumed.digest(), split.digest());
     resumed.run_collisions(4000).unwrap();
     println!("digest after resume {:016x}, uninterrupted {:016x}", resumed.digest(), straight.digest());
-    assert_eq!(resumed.digest(), straight.digest());
     assert_eq!(resumed.checkpoint(), straight.checkpoint());
 }
 
-/// The same for rough spheres with noise on spins and translations (spins, sliding
+/// The same for Walton spheres with noise on spins and translations (spins, sliding
 /// counters) and for multiplicative driving (the counted injection): the resumed
 /// run continues bit for bit.
 #[test]
 fn checkpoint_resume_is_bit_identical_with_spins_and_multiplicative_noise() {
-    fn resume_matches<R: granular::collision::CollisionRule<3> + Copy, F: granular::forcing::Forcing>(rule: R, forcing: F, spin_variance: f64) {
-        let config = EngineConfig { particles: 300, density: 1.0, initial_temperature: 1.3, rescale_band: granular::engine::RESCALE_BAND, initial_spin_variance: spin_variance };
-        let mut straight = Engine::<_, _, 3>::new(rule, forcing.clone(), config, replica_stream(6, 2));
-        let mut split = straight.clone();
-        straight.run_collisions(2000).unwrap();
-        straight.maintain();
-        straight.run_collisions(4000).unwrap();
-        split.run_collisions(2000).unwrap();
-        split.maintain();
-        let json = serde_json::to_string(&split.checkpoint()).unwrap();
-        let restored: granular::engine::Checkpoint = serde_json::from_str(&json).unwrap();
-        let mut resumed = Engine::<_, _, 3>::resume(rule, forcing, &restored).unwrap();
-        resumed.run_collisions(4000).unwrap();
-        assert_eq!(resumed.checkpoint(), straight.checkpoint());
-        println!("resumed digest {:016x} = uninterrupted", resumed.digest());
-    }
     let walton = granular::collision::Walton { alpha_n: 0.7, beta0: 0.5, friction: 0.5, q: 0.4 };
-    resume_matches(walton, WhiteNoise { strength: 0.8, rotational_strength: 0.3 }, 3.0);
-    resume_matches(Constant { alpha: 0.9 }, granular::forcing::Multiplicative::new(1.0, 0.6, 0.01), 0.0);
+    resume_matches(walton, WhiteNoise { strength: 0.8, rotational_strength: 0.3 }, 3.0, 6);
+    resume_matches(Constant { alpha: 0.9 }, granular::forcing::Multiplicative::new(1.0, 0.6, 0.01), 0.0, 6);
 }
 
 /// Chunking of the collision loop is part of the schedule, not of the results: a

@@ -114,7 +114,7 @@ fn free_cooling_units_cannot_overflow() {
 /// α = 1 with white noise: no steady state, reported as such (a warning, the drift,
 /// the trajectory, no time-averaged temperature), and the temperature grows at
 /// exactly 2D(1 − 1/N) per unit time (the centre-of-mass frame removes 1/N of the
-/// noise): measured from the trajectory's slope in each replica, 4σ over replicas.
+/// noise): measured from the trajectory's slope in independent runs, 4σ.
 #[test]
 fn elastic_gas_with_noise_heats_as_2dt() {
     let s = thermostat(2, 1.0, 500, 8, 40, 9);
@@ -124,23 +124,12 @@ fn elastic_gas_with_noise_heats_as_2dt() {
     let warned = r.diagnostics.warnings.iter().any(|w| w.contains("no steady state") && w.contains("elastic"));
     assert!(warned, "{:?}", r.diagnostics.warnings);
     assert!(r.observables["temperature"].mean.is_nan() && r.not_measured.contains_key("temperature"));
-    let drift = r.observables["energy_drift_rate"];
-    assert!(drift.mean > 0.0);
-    // Slope of T(t) from the per-replica trajectories: rerun each replica alone.
-    let slopes: Vec<f64> = (0..s.replicas)
-        .map(|k| {
-            let one = with(&s, |x| {
-                x.replicas = 1;
-                x.seed = s.seed + 100 + k as u64;
-            });
-            let tr = run(&one).trajectory.unwrap();
-            let last = tr.time.len() - 1;
-            (tr.temperature[last] - tr.temperature[0]) / (tr.time[last] - tr.time[0])
-        })
-        .collect();
-    let m = slopes.iter().sum::<f64>() / slopes.len() as f64;
-    let se = (slopes.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / ((slopes.len() - 1) * slopes.len()) as f64).sqrt();
-    check("dT/dt of an elastic gas under white noise", m, se, 2.0 * (1.0 - 1.0 / 500.0), 4.0, 0.0);
+    assert!(r.observables["energy_drift_rate"].mean > 0.0);
+    // The slope of T(t) in independent single-replica runs, and the detection in a
+    // run of them together (`verification::extreme::elastic_heating`).
+    let (m, se, expected, detected, _) = granular::verification::extreme::elastic_heating(granular::verification::Budget::Quick);
+    assert!(detected, "the elastic gas was not reported as having no steady state");
+    check("dT/dt of an elastic gas under white noise", m, se, expected, granular::verification::extreme::K, 0.0);
 }
 
 /// Gases that heat without bound through their restitution law (random μ uniform

@@ -99,8 +99,9 @@ fn step_error_vanishes_at_delta_zero_and_is_extrapolated() {
 }
 
 /// 2δ ≥ 3: the injection outgrows the collisional loss at high speed and the energy
-/// runs away; `run` stops with exit status 3 and a one-line "no steady state",
-/// and writes no report.
+/// runs away; `run` stops with exit status 3 and a one-line "no steady state".
+/// Here it runs away in the warm-up, so nothing was measured and no report is
+/// written (tests/extreme.rs covers a stop after snapshots, which writes them).
 #[test]
 fn runaway_is_reported() {
     let dir = common::scratch("multiplicative", "runaway");
@@ -115,7 +116,7 @@ fn runaway_is_reported() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     println!("{}", stderr.trim_end());
     assert_eq!(out.status.code(), Some(3), "{stderr}");
-    assert!(stderr.contains("no steady state") && stderr.contains("2δ = 3.2"), "{stderr}");
+    assert!(stderr.contains("no steady state") && stderr.contains("2δ = 3.2") && stderr.contains("nothing was measured"), "{stderr}");
     assert_eq!(stderr.lines().count(), 1);
     assert!(!out_dir.join("report.json").exists());
 }

@@ -131,9 +131,7 @@ where
         }
         estimates.push(2.0 * rates[0] - rates[1]);
     }
-    let r = estimates.len() as f64;
-    let mean = estimates.iter().sum::<f64>() / r;
-    let se = (estimates.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / ((r - 1.0) * r)).sqrt();
+    let (mean, se) = granular::observe::mean_and_stderr(&estimates);
     check(&format!("d={D} α_t={alpha_t}: mean-spin decay rate per collision"), mean, se, lambda, 4.0, 0.01 * lambda);
 }
 
@@ -299,12 +297,6 @@ where
         .collect()
 }
 
-/// Mean and standard error of the replica values.
-fn replica_mean(x: &[f64]) -> (f64, f64) {
-    let r = x.len() as f64;
-    let m = x.iter().sum::<f64>() / r;
-    (m, (x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / ((r - 1.0) * r)).sqrt())
-}
 
 /// T_rot/T_tr under translational white noise, over a grid in 2D and 3D. Spins gain
 /// and lose energy only in collisions, so in the steady state E_c[Δ(|w_i|² + |w_j|²)]
@@ -332,9 +324,9 @@ fn ratio_under_white_noise() {
             } else {
                 replica_moments::<_, _, 3>(rule, WhiteNoise::translational(1.0), &beta, an, t0, warmup, seed)
             };
-            let (imbalance, se) = replica_mean(&rows.iter().map(|r| r.0).collect::<Vec<_>>());
+            let (imbalance, se) = granular::observe::mean_and_stderr(&rows.iter().map(|r| r.0).collect::<Vec<_>>());
             check(&format!("d={d} α_n={an} α_t={at} white noise: spin energy balance (gain − loss)/gain"), imbalance, se, 0.0, 4.0, 0.0);
-            let (ratio, se) = replica_mean(&rows.iter().map(|r| r.2).collect::<Vec<_>>());
+            let (ratio, se) = granular::observe::mean_and_stderr(&rows.iter().map(|r| r.2).collect::<Vec<_>>());
             let expected = m.ratio_translational_noise().unwrap();
             println!(
                 "finding d={d} α_n={an} α_t={at}: T_rot/T_tr = {ratio:.5} ± {se:.5}, Maxwellian {expected:.5}, relative miss {:+.2} % ({:+.1}σ)",
@@ -366,9 +358,9 @@ fn ratio_in_free_cooling() {
             } else {
                 replica_moments::<_, _, 3>(rule, FreeCooling, &beta, an, 1.0, warmup, seed)
             };
-            let (rates, se) = replica_mean(&rows.iter().map(|r| r.1).collect::<Vec<_>>());
+            let (rates, se) = granular::observe::mean_and_stderr(&rows.iter().map(|r| r.1).collect::<Vec<_>>());
             check(&format!("d={d} α_n={an} α_t={at} free cooling: rotational/translational decay rate"), rates, se, 1.0, 4.0, 0.0);
-            let (ratio, se) = replica_mean(&rows.iter().map(|r| r.2).collect::<Vec<_>>());
+            let (ratio, se) = granular::observe::mean_and_stderr(&rows.iter().map(|r| r.2).collect::<Vec<_>>());
             let expected = maxwellian_ratio(d, an, at, true).unwrap();
             println!(
                 "finding d={d} α_n={an} α_t={at}: T_rot/T_tr = {ratio:.5} ± {se:.5}, Maxwellian {expected:.5}, relative miss {:+.2} % ({:+.1}σ)",
@@ -395,7 +387,7 @@ fn walton_spin_balance() {
         } else {
             replica_moments::<_, _, 3>(rule, WhiteNoise::translational(1.0), &beta, an, t0, 40.0, 200 + d as u64)
         };
-        let (imbalance, se) = replica_mean(&rows.iter().map(|r| r.0).collect::<Vec<_>>());
+        let (imbalance, se) = granular::observe::mean_and_stderr(&rows.iter().map(|r| r.0).collect::<Vec<_>>());
         check(&format!("d={d} walton α_n={an} β0={b0} μ={mu}: spin energy balance (gain − loss)/gain"), imbalance, se, 0.0, 4.0, 0.0);
     }
 }

@@ -9,7 +9,7 @@ pub mod fit;
 pub mod stats;
 pub mod tails;
 
-pub use stats::{estimate, estimate_with_window, ratio_estimate, Estimate};
+pub use stats::{estimate, estimate_with_window, mean_and_stderr, ratio_estimate, Estimate};
 
 use crate::engine::{Counters, Snapshot};
 use serde::{Deserialize, Serialize};

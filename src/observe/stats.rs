@@ -51,6 +51,14 @@ impl Estimate {
     }
 }
 
+/// Mean of independent values (replicas, independent runs) and its standard error
+/// s/√n (NaN for fewer than two values).
+pub fn mean_and_stderr(xs: &[f64]) -> (f64, f64) {
+    let n = xs.len() as f64;
+    let m = xs.iter().sum::<f64>() / n;
+    (m, (xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / ((n - 1.0) * n)).sqrt())
+}
+
 /// Estimate of the mean of per-replica series (all of the same length S ≥ 1), with
 /// the automatic window alone.
 pub fn estimate(series: &[Vec<f64>]) -> Estimate {
@@ -134,9 +142,7 @@ pub fn ratio_estimate(num: &[Vec<f64>], den: &[Vec<f64>], min_window: usize) -> 
     let between = (num.len() > 1).then(|| {
         let ratios: Vec<f64> =
             num.iter().zip(den).map(|(n, d)| n.iter().sum::<f64>() / d.iter().sum::<f64>()).collect();
-        let r = ratios.len() as f64;
-        let m = ratios.iter().sum::<f64>() / r;
-        (ratios.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / ((r - 1.0) * r)).sqrt()
+        mean_and_stderr(&ratios).1
     });
     Estimate { mean: ratio, stderr: lin.stderr, tau_int: lin.tau_int, window: lin.window, stderr_between_replicas: between, reliable: lin.reliable }
 }

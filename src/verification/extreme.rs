@@ -6,6 +6,7 @@
 
 use super::{built_in, Budget};
 use crate::engine::{Engine, EngineConfig, RESCALE_BAND};
+use crate::observe::mean_and_stderr;
 use crate::report::Report;
 use crate::rng::replica_stream;
 use crate::run;
@@ -141,7 +142,7 @@ pub fn totally_inelastic(budget: Budget) -> Vec<Case> {
 /// α = 1 under white noise: nothing dissipates, T grows at exactly 2D(1 − 1/N) per
 /// unit time. The slope of each replica's T(t) (each replica run alone, so that
 /// the slopes are independent), K standard errors over replicas.
-pub fn elastic_heating(budget: Budget) -> (f64, f64, f64, Case) {
+pub fn elastic_heating(budget: Budget) -> (f64, f64, f64, bool, Case) {
     let (n, r, samples) = size(budget);
     let start = Instant::now();
     let mut slopes = Vec::new();
@@ -159,8 +160,7 @@ pub fn elastic_heating(budget: Budget) -> (f64, f64, f64, Case) {
     together.initial_temperature = Some(1.0);
     let report_together = run::run(&together, &|_| {});
     detected += report_together.diagnostics.warnings.iter().any(|w| w.starts_with("no steady state") && w.contains("elastic")) as usize;
-    let m = slopes.iter().sum::<f64>() / slopes.len() as f64;
-    let se = (slopes.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / ((slopes.len() - 1) * slopes.len()) as f64).sqrt();
+    let (m, se) = mean_and_stderr(&slopes);
     let expected = 2.0 * (1.0 - 1.0 / n as f64);
     let case = Case {
         name: "α = 1, d = 2, white noise".into(),
@@ -171,7 +171,7 @@ pub fn elastic_heating(budget: Budget) -> (f64, f64, f64, Case) {
         steady: steady(&report_together),
         wall_seconds: start.elapsed().as_secs_f64(),
     };
-    (m, se, expected, case)
+    (m, se, expected, detected == 1, case)
 }
 
 /// T∞ + A·e^(−s/τ) fitted to (s, T) by least squares: τ by golden-section search,
@@ -261,9 +261,7 @@ pub fn slow_relaxation(budget: Budget, d: usize) -> (f64, f64, f64, bool, Vec<Ca
         expected_fits.push(exponential_fit(&ode, tau).0);
         last = Some(report);
     }
-    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-    let (m, e) = (mean(&fits), mean(&expected_fits));
-    let se = (fits.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / ((fits.len() - 1) * fits.len()) as f64).sqrt();
+    let ((m, se), (e, _)) = (mean_and_stderr(&fits), mean_and_stderr(&expected_fits));
     let report = last.expect("four runs");
     let checked = d >= 2;
     let relax = Case {
@@ -282,9 +280,6 @@ pub fn slow_relaxation(budget: Budget, d: usize) -> (f64, f64, f64, bool, Vec<Ca
         steady: format!("relaxes from 4 T_st by design (then: {})", steady(&report)),
         wall_seconds: start.elapsed().as_secs_f64(),
     };
-    let measured_tau = m;
-    let tau_se = se;
-    let tau = e;
     let start = Instant::now();
     let mut short = built_in(d, &format!("rule = \"constant\"\nalpha = {alpha}"), "kind = \"white-noise\"\nstrength = 1.0", n, r.min(4), 200, 971, 20.0);
     short.initial_temperature = Some(4.0 * t_st);
@@ -304,7 +299,7 @@ pub fn slow_relaxation(budget: Budget, d: usize) -> (f64, f64, f64, bool, Vec<Ca
         steady: steady(&short_report),
         wall_seconds: start.elapsed().as_secs_f64(),
     };
-    (measured_tau, tau_se, tau, warned, vec![relax, warm])
+    (m, se, e, warned, vec![relax, warm])
 }
 
 /// The exact mean change of ln T per collision of a lone pair (N = 2, centre of
@@ -476,10 +471,11 @@ pub fn forced_exceedances(budget: Budget, factor: f64) -> (f64, f64, (f64, f64),
     let t0 = theory::stationary_temperature(1.0, alpha, 2, 1.0, a2);
     let config = EngineConfig { particles: n, density: 1.0, initial_temperature: t0, rescale_band: RESCALE_BAND, initial_spin_variance: 0.0 };
     let chunk = (n / 2) as u64;
-    // Mean T and a2 over snapshots one collision per particle apart, per replica.
-    let one = |forced: bool, replica: u64| -> (f64, f64, u64, f64, u64) {
+    // Mean T and a2 over snapshots one collision per particle apart, per replica,
+    // measured by the observables' own recorder.
+    let one = |forced: bool, replica: u64| -> (f64, f64, crate::engine::Counters) {
         let mut e = Engine::<_, _, 2>::new(Constant { alpha }, WhiteNoise::translational(1.0), config, replica_stream(77, replica));
-        let (mut t_sum, mut a_sum) = (0.0, 0.0);
+        let mut recorder = crate::observe::Recorder::new(2, n, crate::observe::HistogramSpec { bins: 10, c_max: 5.0 });
         for k in 0..(samples + 20) as u64 {
             if forced {
                 let mut c = e.checkpoint();
@@ -489,42 +485,27 @@ pub fn forced_exceedances(budget: Budget, factor: f64) -> (f64, f64, (f64, f64),
             e.run_collisions((k + 1) * chunk).expect("not frozen");
             e.maintain();
             if k >= 20 {
-                let snap = e.snapshot();
-                let mean = crate::engine::mean_velocity(snap.velocity);
-                let (mut s2, mut s4) = (0.0, 0.0);
-                for v in snap.velocity {
-                    let u2 = (v[0] - mean[0]).powi(2) + (v[1] - mean[1]).powi(2);
-                    s2 += u2;
-                    s4 += u2 * u2;
-                }
-                let m2 = s2 / n as f64;
-                t_sum += m2 / 2.0 * libm::exp(2.0 * snap.log_scale);
-                a_sum += 0.5 * (s4 / n as f64) / (m2 * m2) - 1.0;
+                recorder.record(&e.snapshot());
             }
         }
-        let c = e.counters();
-        (t_sum / samples as f64, a_sum / samples as f64, c.majorant_exceedances, c.worst_exceedance, c.collisions)
-    };
-    let stats = |xs: &[f64]| {
-        let m = xs.iter().sum::<f64>() / xs.len() as f64;
-        let v = xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (xs.len() - 1) as f64;
-        (m, (v / xs.len() as f64).sqrt())
+        let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
+        (mean(&recorder.temperature), mean(&recorder.a2), e.counters())
     };
     let (mut t_exact, mut a_exact, mut t_forced, mut a_forced) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let (mut exceed, mut worst, mut collisions) = (0u64, 0.0f64, 0u64);
     for k in 0..replicas as u64 {
-        let (t, a, _, _, _) = one(false, k);
+        let (t, a, _) = one(false, k);
         t_exact.push(t);
         a_exact.push(a);
-        let (t, a, x, w, c) = one(true, 1000 + k);
+        let (t, a, c) = one(true, 1000 + k);
         t_forced.push(t);
         a_forced.push(a);
-        exceed += x;
-        worst = worst.max(w);
-        collisions += c;
+        exceed += c.majorant_exceedances;
+        worst = worst.max(c.worst_exceedance);
+        collisions += c.collisions;
     }
-    let ((te, tse), (ae, ase)) = (stats(&t_exact), stats(&a_exact));
-    let ((tf, tfe), (af, afe)) = (stats(&t_forced), stats(&a_forced));
+    let ((te, tse), (ae, ase)) = (mean_and_stderr(&t_exact), mean_and_stderr(&a_exact));
+    let ((tf, tfe), (af, afe)) = (mean_and_stderr(&t_forced), mean_and_stderr(&a_forced));
     let dt = (tf - te, (tse * tse + tfe * tfe).sqrt());
     let da = (af - ae, (ase * ase + afe * afe).sqrt());
     let rate = exceed as f64 / collisions as f64;
@@ -556,9 +537,8 @@ pub fn correlated_small_speeds(draws: usize) -> Vec<(f64, f64, f64, f64)> {
     for g in [1e-3, 1e-6, 1e-12, 1e-100] {
         let xs: Vec<f64> = (0..draws).map(|_| rule.sample(g, &mut rng) * g).collect();
         assert!(xs.iter().all(|x| x.is_finite()));
-        let m = xs.iter().sum::<f64>() / draws as f64;
-        let v = xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (draws - 1) as f64;
-        out.push((g, m, (v / draws as f64).sqrt(), (rule.r / std::f64::consts::PI).sqrt()));
+        let (m, se) = mean_and_stderr(&xs);
+        out.push((g, m, se, (rule.r / std::f64::consts::PI).sqrt()));
     }
     out
 }
@@ -584,39 +564,27 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
     let _ = writeln!(md, "# Extreme cases\n");
     let _ = writeln!(md, "Regenerate with `cargo run --release -- report extreme --budget {} --out {}`. Checks allow {K} standard errors (replica scatter) and no allowance unless stated; \"—\" marks a case with nothing exact to compare with, reported for its numbers. tests/extreme.rs runs the same functions at the quick budget.\n", budget.name(), out.display());
     let _ = writeln!(md, "## Units\n\nEvery scene runs in its own reduced units (`src/units.rs`): D (or D0) and the density become 1, T0 is divided by its unit. A scene and the same scene with D, n or T0 scaled by 10^±300 give the same digest (tests/extreme.rs checks every combination in d = 1, 2, 3, thermostat and free cooling); a physical value that f64 cannot hold is reported as `log_<name>`.\n");
-    progress("α = 0 and 10⁻⁶");
     let mut all = Vec::new();
-    let _ = writeln!(md, "## Totally inelastic and nearly so\n");
-    let cases = totally_inelastic(budget);
-    table(&mut md, &cases);
-    all.extend(cases);
-    progress("α = 1 with noise");
-    let _ = writeln!(md, "## Elastic collisions under noise\n");
-    let (_, _, _, case) = elastic_heating(budget);
-    table(&mut md, std::slice::from_ref(&case));
-    all.push(case);
-    progress("α = 0.999, slow relaxation");
-    let _ = writeln!(md, "## Slow relaxation\n");
-    for d in [1, 2] {
-        let (_, _, _, _, cases) = slow_relaxation(budget, d);
-        table(&mut md, &cases);
+    let mut section = |md: &mut String, title: &str, intro: &str, cases: Vec<Case>| {
+        let _ = writeln!(md, "## {title}\n");
+        if !intro.is_empty() {
+            let _ = writeln!(md, "{intro}");
+        }
+        table(md, &cases);
         all.extend(cases);
-    }
+    };
+    progress("α = 0 and 10⁻⁶");
+    section(&mut md, "Totally inelastic and nearly so", "", totally_inelastic(budget));
+    progress("α = 1 with noise");
+    section(&mut md, "Elastic collisions under noise", "", vec![elastic_heating(budget).4]);
+    progress("α = 0.999, slow relaxation");
+    section(&mut md, "Slow relaxation", "", [1, 2].into_iter().flat_map(|d| slow_relaxation(budget, d).4).collect());
     progress("N = 2, 3");
-    let _ = writeln!(md, "## Two and three particles\n");
-    let cases: Vec<Case> = small_systems(budget).into_iter().map(|x| x.4).collect();
-    table(&mut md, &cases);
-    all.extend(cases);
+    section(&mut md, "Two and three particles", "", small_systems(budget).into_iter().map(|x| x.4).collect());
     progress("large N");
-    let _ = writeln!(md, "## Large systems\n");
-    let cases = large_systems(budget);
-    table(&mut md, &cases);
-    all.extend(cases);
+    section(&mut md, "Large systems", "", large_systems(budget));
     progress("laws without a steady state");
-    let _ = writeln!(md, "## Laws that heat or barely dissipate\n");
-    let cases = extreme_laws(budget);
-    table(&mut md, &cases);
-    all.extend(cases);
+    section(&mut md, "Laws that heat or barely dissipate", "", extreme_laws(budget));
     let _ = writeln!(md, "The correlated sampler as g̃ → 0 (α·g̃ → |N(0, R/2)|, mean √(R/π), R = 2; 10⁶ draws each):\n");
     let _ = writeln!(md, "| g̃ | mean α·g̃ | expected |\n|---|---|---|");
     for (g, m, se, e) in correlated_small_speeds(1_000_000) {
@@ -624,14 +592,12 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
     }
     let _ = writeln!(md);
     progress("forced majorant exceedances");
-    let _ = writeln!(md, "## Majorant exceedances\n");
-    let _ = writeln!(md, "Every shipped scene and every case above counts its exceedances in `diagnostics.majorant_exceedances`; with white noise the stale stored velocities make them possible but none occurred in the shipped goldens. Here they are forced by cutting the majorant at every maintenance, and their bias is measured against the exact run (each of T and a2 averaged over snapshots, errors from the replica scatter of both runs).\n");
-    let mut cases = Vec::new();
-    for factor in [0.5, 0.2] {
-        cases.push(forced_exceedances(budget, factor).4);
-    }
-    table(&mut md, &cases);
-    all.extend(cases);
+    section(
+        &mut md,
+        "Majorant exceedances",
+        "Every shipped scene and every case above counts its exceedances in `diagnostics.majorant_exceedances`; with white noise the stale stored velocities make them possible but none occurred in the shipped goldens. Here they are forced by cutting the majorant at every maintenance, and their effect is measured against the exact run (each of T and a2 averaged over snapshots, errors from the replica scatter of both runs). tests/extreme.rs sets the shifts beside the first-order estimate rate × (worst |g|/g_max − 1) of the relative shift (each exceedance under-weights one collision by at most that factor: an estimate, not a bound).\n",
+        vec![forced_exceedances(budget, 0.5).4, forced_exceedances(budget, 0.2).4],
+    );
     let failed: Vec<&str> = all.iter().filter(|c| c.pass == Some(false)).map(|c| c.name.as_str()).collect();
     let _ = writeln!(
         md,
