@@ -19,6 +19,7 @@
 use crate::error::InputError;
 use crate::observe::fit::{linear_fit, LinearFit};
 use crate::run::{self, Progress};
+use crate::report::Report;
 use crate::scene::{ForcingSpec, Scene};
 use serde::Serialize;
 
@@ -65,38 +66,49 @@ pub struct Extrapolation {
     pub dof: usize,
 }
 
-/// Runs the two ladders of `rungs` budgets each (the scene's own budget last).
-pub fn converge(scene: &Scene, observable: &str, rungs: usize, progress: Progress<'_>) -> Result<Convergence, InputError> {
+/// One rung to run: its ladder, sub-step (step ladder) and scene.
+#[derive(Clone, Debug)]
+pub struct RungPlan {
+    pub ladder: &'static str,
+    pub step: Option<f64>,
+    pub scene: Scene,
+}
+
+/// The rungs of a ladder (`budget`: samples and particles; `step`: halved sub-steps)
+/// for `observable`, validated, before anything runs.
+pub fn plan(scene: &Scene, observable: &str, rungs: usize, ladder: &str) -> Result<Vec<RungPlan>, InputError> {
+    let step0 = match (ladder, &scene.forcing) {
+        ("step", ForcingSpec::Multiplicative { step, .. }) => Some(*step),
+        ("step", _) => return Err(InputError::new("--ladder", "step", "the step ladder needs a forcing with an integration step (kind = \"multiplicative\")")),
+        _ => None,
+    };
     let available = run::observable_names(scene);
     if !available.contains(&observable) {
-        return Err(InputError::new(
-            "--observable",
-            observable,
-            format!("not measured for this scene; available: {}", available.join(", ")),
-        ));
+        return Err(InputError::new("--observable", observable, format!("not measured for this scene; available: {}", available.join(", "))));
     }
     if !(2..=12).contains(&rungs) {
         return Err(InputError::new("--rungs", "", format!("must be in [2, 12] (got {rungs})")));
     }
-    let theory = run::predictions(scene).iter().find(|(k, _, _)| *k == observable).map(|(_, v, _)| *v);
-    let mut out = Vec::new();
+    let mut plans = Vec::new();
+    if let Some(step0) = step0 {
+        for k in 0..rungs {
+            let mut s = scene.clone();
+            let step = step0 / (1u64 << k) as f64;
+            if let ForcingSpec::Multiplicative { step: ref mut x, .. } = s.forcing {
+                *x = step;
+            }
+            s.seed = scene.seed.wrapping_add(k as u64);
+            s.validate("converge")?;
+            plans.push(RungPlan { ladder: "step", step: Some(step), scene: s });
+        }
+        return Ok(plans);
+    }
     let mut budget = |ladder: &'static str, particles: usize, samples: usize| -> Result<(), InputError> {
         let mut s = scene.clone();
         s.particles = particles;
         s.sampling.samples = samples;
         s.validate("converge")?;
-        let r = run::try_run(&s, progress)?;
-        let e = r.observables[observable];
-        out.push(Rung {
-            ladder,
-            step: None,
-            particles,
-            samples,
-            wall_seconds: r.wall_seconds,
-            value: e.mean,
-            stderr: e.stderr,
-            deviation: theory.filter(|_| e.stderr > 0.0).map(|t| (e.mean - t) / e.stderr),
-        });
+        plans.push(RungPlan { ladder, step: None, scene: s });
         Ok(())
     };
     for k in (0..rungs).rev() {
@@ -110,6 +122,56 @@ pub fn converge(scene: &Scene, observable: &str, rungs: usize, progress: Progres
         if particles >= 16 {
             budget("particles", particles, scene.sampling.samples)?;
         }
+    }
+    Ok(plans)
+}
+
+/// Runs the two ladders of `rungs` budgets each (the scene's own budget last).
+pub fn converge(scene: &Scene, observable: &str, rungs: usize, progress: Progress<'_>) -> Result<Convergence, InputError> {
+    run_plan(scene, observable, plan(scene, observable, rungs, "budget")?, progress)
+}
+
+/// The step ladder: `rungs` runs at forcing.step = step0, step0/2, …, the scene's
+/// budget, seeds seed + k; then value = v0 + b·step, weighted, extrapolated to 0.
+pub fn converge_step(scene: &Scene, observable: &str, rungs: usize, progress: Progress<'_>) -> Result<Convergence, InputError> {
+    run_plan(scene, observable, plan(scene, observable, rungs, "step")?, progress)
+}
+
+fn run_plan(scene: &Scene, observable: &str, plans: Vec<RungPlan>, progress: Progress<'_>) -> Result<Convergence, InputError> {
+    let reports = plans.iter().map(|p| run::try_run(&p.scene, progress)).collect::<Result<Vec<_>, _>>()?;
+    Ok(finish(scene, observable, &plans, &reports))
+}
+
+/// The rungs' values from their reports (in plan order), and the fits.
+pub fn finish(scene: &Scene, observable: &str, plans: &[RungPlan], reports: &[Report]) -> Convergence {
+    let theory = run::predictions(scene).iter().find(|(k, _, _)| *k == observable).map(|(_, v, _)| *v);
+    let mut out: Vec<Rung> = plans
+        .iter()
+        .zip(reports)
+        .map(|(p, r)| {
+            let e = r.observables[observable];
+            Rung {
+                ladder: p.ladder,
+                step: p.step,
+                particles: p.scene.particles,
+                samples: p.scene.sampling.samples,
+                wall_seconds: r.wall_seconds,
+                value: e.mean,
+                stderr: e.stderr,
+                deviation: theory.filter(|_| e.stderr > 0.0).map(|t| (e.mean - t) / e.stderr),
+            }
+        })
+        .collect();
+    if plans.iter().any(|p| p.ladder == "step") {
+        let usable: Vec<&Rung> = out.iter().filter(|r| r.stderr > 0.0 && r.value.is_finite()).collect();
+        let step_extrapolation = (usable.len() >= 2).then(|| {
+            let x: Vec<f64> = usable.iter().map(|r| r.step.unwrap_or(f64::NAN)).collect();
+            let y: Vec<f64> = usable.iter().map(|r| r.value).collect();
+            let s: Vec<f64> = usable.iter().map(|r| r.stderr).collect();
+            let f: LinearFit = linear_fit(&x, &y, &s, 0.0);
+            Extrapolation { value: f.c0, stderr: f.var_c0.sqrt(), slope: f.c1, slope_stderr: f.var_c1.sqrt(), chi2: f.chi2, dof: f.dof }
+        });
+        return Convergence { observable: observable.to_string(), theory, rungs: out, time_exponent: None, extrapolation: None, step_extrapolation };
     }
     // The scene's own budget closes both ladders.
     if let Some(own) = out.iter().find(|r| r.ladder == "samples" && r.samples == scene.sampling.samples).cloned() {
@@ -138,54 +200,7 @@ pub fn converge(scene: &Scene, observable: &str, rungs: usize, progress: Progres
             Extrapolation { value: f.c0, stderr: f.var_c0.sqrt(), slope: f.c1, slope_stderr: f.var_c1.sqrt(), chi2: f.chi2, dof: f.dof }
         })
     };
-    Ok(Convergence { observable: observable.to_string(), theory, rungs: out, time_exponent, extrapolation, step_extrapolation: None })
-}
-
-/// The step ladder: `rungs` runs at forcing.step = step0, step0/2, …, the scene's
-/// budget, seeds seed + k; then value = v0 + b·step, weighted, extrapolated to 0.
-pub fn converge_step(scene: &Scene, observable: &str, rungs: usize, progress: Progress<'_>) -> Result<Convergence, InputError> {
-    let ForcingSpec::Multiplicative { step: step0, .. } = scene.forcing else {
-        return Err(InputError::new("--ladder", "step", "the step ladder needs a forcing with an integration step (kind = \"multiplicative\")"));
-    };
-    let available = run::observable_names(scene);
-    if !available.contains(&observable) {
-        return Err(InputError::new("--observable", observable, format!("not measured for this scene; available: {}", available.join(", "))));
-    }
-    if !(2..=12).contains(&rungs) {
-        return Err(InputError::new("--rungs", "", format!("must be in [2, 12] (got {rungs})")));
-    }
-    let theory = run::predictions(scene).iter().find(|(k, _, _)| *k == observable).map(|(_, v, _)| *v);
-    let mut out = Vec::new();
-    for k in 0..rungs {
-        let mut s = scene.clone();
-        let step = step0 / (1u64 << k) as f64;
-        if let ForcingSpec::Multiplicative { step: ref mut x, .. } = s.forcing {
-            *x = step;
-        }
-        s.seed = scene.seed.wrapping_add(k as u64);
-        s.validate("converge")?;
-        let r = run::try_run(&s, progress)?;
-        let e = r.observables[observable];
-        out.push(Rung {
-            ladder: "step",
-            step: Some(step),
-            particles: s.particles,
-            samples: s.sampling.samples,
-            wall_seconds: r.wall_seconds,
-            value: e.mean,
-            stderr: e.stderr,
-            deviation: theory.filter(|_| e.stderr > 0.0).map(|t| (e.mean - t) / e.stderr),
-        });
-    }
-    let usable: Vec<&Rung> = out.iter().filter(|r| r.stderr > 0.0 && r.value.is_finite()).collect();
-    let step_extrapolation = (usable.len() >= 2).then(|| {
-        let x: Vec<f64> = usable.iter().map(|r| r.step.unwrap_or(f64::NAN)).collect();
-        let y: Vec<f64> = usable.iter().map(|r| r.value).collect();
-        let s: Vec<f64> = usable.iter().map(|r| r.stderr).collect();
-        let f: LinearFit = linear_fit(&x, &y, &s, 0.0);
-        Extrapolation { value: f.c0, stderr: f.var_c0.sqrt(), slope: f.c1, slope_stderr: f.var_c1.sqrt(), chi2: f.chi2, dof: f.dof }
-    });
-    Ok(Convergence { observable: observable.to_string(), theory, rungs: out, time_exponent: None, extrapolation: None, step_extrapolation })
+    Convergence { observable: observable.to_string(), theory, rungs: out, time_exponent, extrapolation, step_extrapolation: None }
 }
 
 impl Convergence {

@@ -13,7 +13,11 @@
 //!                                                   theory (analytic) ──┘
 //! verification/claims/*.toml ──audit::claim──▶ scenes ──run::try_run──▶ Reports ──audit::measure──▶ verdicts
 //!                                                        audit::document ──▶ audit.md, audit.json, figures
+//! any command's scenes ──shard::deal──▶ units (scene, replica) ──--shard K/N──▶ part files ──granular merge──▶ the same results
 //! ```
+//!
+//! [`studies`] holds the studies behind `granular report` (thermostat, rrc, rough,
+//! extreme), each writing one report of the top-level `verification/reports/`.
 //!
 //! Walls: [`theory`] depends only on maths; [`engine`], [`collision`] and
 //! [`forcing`] know nothing of observables or reports; the CLI only parses
@@ -39,10 +43,11 @@ pub mod report;
 pub mod rng;
 pub mod run;
 pub mod scene;
+pub mod shard;
 pub mod special;
+pub mod studies;
 pub mod theory;
 pub mod units;
-pub mod verification;
 
 pub use error::InputError;
 pub use report::Report;

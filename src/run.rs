@@ -168,6 +168,55 @@ pub struct Control<'a> {
     pub stop: &'a AtomicU8,
     pub save: &'a (dyn Fn(ReplicaState) + Sync),
     pub resume: Vec<ReplicaState>,
+    /// Run only these replicas (a shard's share, `shard.rs`): each hands its final
+    /// state to `save`, and the outcome has no report.
+    pub replicas: Option<Vec<usize>>,
+}
+
+impl<'a> Control<'a> {
+    /// No periodic saves and no stop: `save` gets the final states, `resume` the
+    /// states to continue from, `replicas` the share to run.
+    pub fn quiet(stop: &'a AtomicU8, save: &'a (dyn Fn(ReplicaState) + Sync), resume: Vec<ReplicaState>, replicas: Option<Vec<usize>>) -> Self {
+        Control { every: Duration::from_secs(u64::MAX / 4), stop, save, resume, replicas }
+    }
+}
+
+/// Runs `replicas` of the scene to their end and returns their final states, in the
+/// order given; a replica that stops early makes it an error (its message names the
+/// replica). One shard's share of a sharded job: the states, merged in replica order
+/// by [`report_from_states`], give the report of the whole run, bit for bit.
+pub fn run_replicas(scene: &Scene, replicas: &[usize], progress: Progress<'_>) -> Result<Vec<ReplicaState>, InputError> {
+    let states = std::sync::Mutex::new(Vec::new());
+    let save = |s: ReplicaState| states.lock().expect("not poisoned").push(s);
+    let stop = AtomicU8::new(0);
+    let control = Control::quiet(&stop, &save, Vec::new(), Some(replicas.to_vec()));
+    let outcome = execute(scene, progress, Some(&control))?;
+    if let Some(e) = outcome.stopped {
+        return Err(e);
+    }
+    let mut states = states.into_inner().expect("not poisoned");
+    states.sort_by_key(|s| replicas.iter().position(|&r| r == s.replica));
+    Ok(states)
+}
+
+/// The report of a run from the final states of all its replicas (as
+/// [`run_replicas`] returns them, from any number of shards): identical to the
+/// report of the run in one process but for `wall_seconds`, given here, and the
+/// speed derived from it.
+pub fn report_from_states(scene: &Scene, states: Vec<ReplicaState>, wall_seconds: f64) -> Result<Report, InputError> {
+    if let Some(r) = (0..scene.replicas).find(|r| !states.iter().any(|s| s.replica == *r && s.next_snapshot > scene.sampling.samples)) {
+        return Err(InputError::new("merge", "", format!("replica {r} of {:?} has not finished", scene.name)));
+    }
+    let stop = AtomicU8::new(0);
+    let control = Control::quiet(&stop, &|_| {}, states, None);
+    let outcome = execute(scene, &|_| {}, Some(&control))?;
+    if let Some(e) = outcome.stopped {
+        return Err(e);
+    }
+    let mut report = outcome.report.expect("a run that did not stop has a report");
+    report.wall_seconds = wall_seconds;
+    report.diagnostics.collisions_per_second = if wall_seconds > 0.0 { report.collisions as f64 / wall_seconds } else { 0.0 };
+    Ok(report)
 }
 
 /// A run that ended: its report (absent if it stopped before two averaged
@@ -196,8 +245,10 @@ where
             0.0
         },
     };
-    let results: Vec<Result<ReplicaResult, InputError>> = (0..scene.replicas)
-        .into_par_iter()
+    let wanted: Vec<usize> = control.and_then(|c| c.replicas.clone()).unwrap_or_else(|| (0..scene.replicas).collect());
+    let results: Vec<Result<ReplicaResult, InputError>> = wanted
+        .par_iter()
+        .copied()
         .map(|replica| {
             let resumed = control.and_then(|c| c.resume.iter().find(|s| s.replica == replica));
             let (engine, recorder, next) = match resumed {
@@ -217,7 +268,11 @@ where
         })
         .collect();
     let results = results.into_iter().collect::<Result<Vec<_>, _>>()?;
-    let stopped = results.iter().enumerate().find_map(|(replica, r)| r.stop.as_ref().map(|s| stop_error(scene, replica, s)));
+    let stopped = results.iter().zip(&wanted).find_map(|(r, &replica)| r.stop.as_ref().map(|s| stop_error(scene, replica, s)));
+    if control.is_some_and(|c| c.replicas.is_some()) {
+        // A shard's share: the final states went to `save`; the report is the merge's.
+        return Ok(Outcome { report: None, stopped });
+    }
     if stopped.is_none() {
         return Ok(Outcome { report: Some(summarise(scene, results, start.elapsed().as_secs_f64())), stopped: None });
     }
@@ -425,7 +480,7 @@ struct Drift {
 /// more than `DRIFT_TOLERANCE` and by more than `DRIFT_SIGMAS` standard errors. The
 /// warning names the likely cause. Free cooling drifts by definition (`None`).
 fn no_steady_state(scene: &Scene, recorders: &[observe::Recorder], window: usize, ran_away: bool) -> Option<Drift> {
-    if matches!(scene.forcing, ForcingSpec::None {}) {
+    if matches!(scene.forcing, ForcingSpec::None {}) && !fixed_scale_steady_state(scene) {
         return None;
     }
     let rate = observe::energy_drift_rate(recorders, window);
@@ -457,6 +512,13 @@ fn no_steady_state(scene: &Scene, recorders: &[observe::Recorder], window: usize
     Some(Drift { rate, warning })
 }
 
+/// Whether an unforced scene has a genuine steady state: the correlated rule with a
+/// fixed physical v0 heats slow pairs (α > 1) and cools fast ones, so T settles
+/// where the two balance (PHYSICS.md §4).
+pub fn fixed_scale_steady_state(scene: &Scene) -> bool {
+    matches!(scene.forcing, ForcingSpec::None {}) && matches!(scene.collision, CollisionSpec::Correlated { v0: Some(_), .. })
+}
+
 /// Whether the scene's rule draws random restitution coefficients (heavy tails).
 pub fn random_rule(scene: &Scene) -> bool {
     matches!(scene.collision, CollisionSpec::Random { .. } | CollisionSpec::Correlated { .. })
@@ -483,6 +545,9 @@ pub fn observable_names(scene: &Scene) -> Vec<&'static str> {
             names.extend(["injection_rate", "injection_moment", "dissipation_rate", "stretched_exponent"]);
         }
         ForcingSpec::None {} => {
+            if fixed_scale_steady_state(scene) {
+                names.push("temperature");
+            }
             names.push("energy_drift_rate");
             if matches!(scene.collision, CollisionSpec::Constant { .. }) {
                 names.push("reduced_cooling_rate");

@@ -154,6 +154,16 @@ pub enum ScaleSpec {
     Rms,
 }
 
+impl ScaleSpec {
+    /// The convention, as reports name it.
+    pub fn describe(self) -> &'static str {
+        match self {
+            ScaleSpec::Thermal => "v0² = 2T (thermal)",
+            ScaleSpec::Rms => "v0² = ⟨|v|²⟩ (rms)",
+        }
+    }
+}
+
 impl MuSpec {
     /// The distribution, reading a table relative to `base` (the scene's directory).
     /// Errors name the key (or the table file and its line) and the allowed values.

@@ -5,7 +5,7 @@
 //! file and the key, before anything runs or is written.
 
 use granular::audit::claim::{load_dir, Plan};
-use granular::verification::Budget;
+use granular::studies::Budget;
 use std::path::{Path, PathBuf};
 
 mod common;
@@ -105,7 +105,7 @@ fn shipped_claims_cover_every_claim_and_validate() {
         }
         let missing: Vec<&str> = claims
             .iter()
-            .filter(|c| c.plans.iter().any(|p| matches!(p, Plan::NotImplemented(_))))
+            .filter(|c| c.checks.iter().any(|p| matches!(p.plan, Plan::NotImplemented(_))))
             .map(|c| c.spec.id.as_str())
             .collect();
         println!("{} claims at the {} budget; not implemented: {missing:?}", claims.len(), budget.name());
@@ -129,11 +129,25 @@ fn audit_json_contract_and_thread_independence() {
     let claims = a["claims"].as_array().unwrap();
     assert_eq!(claims.len(), 2);
     for c in claims {
-        for key in ["id", "verdict", "measured", "stderr", "criterion", "wall_seconds", "checks", "figures"] {
+        for key in ["id", "verdict", "measured", "stderr", "criterion", "wall_seconds", "readings", "checks", "figures"] {
             assert!(c.get(key).is_some(), "claim without `{key}`: {c}");
         }
         let v = c["verdict"].as_str().unwrap();
-        assert!(["supported", "contradicted", "inconclusive", "not implemented"].contains(&v), "{v}");
+        assert!(["supported", "contradicted", "inconclusive", "not implemented", "depends on reading"].contains(&v), "{v}");
+        // A claim file without readings has one, "as worded", with the claim's verdict.
+        let readings = c["readings"].as_array().unwrap();
+        assert_eq!(readings.len(), 1, "{c}");
+        for key in ["name", "verdict", "measured", "stderr", "checks"] {
+            assert!(readings[0].get(key).is_some(), "reading without `{key}`: {c}");
+        }
+        assert_eq!(readings[0]["name"], "as worded");
+        assert_eq!(readings[0]["verdict"], c["verdict"]);
+        for check in c["checks"].as_array().unwrap() {
+            assert_eq!(check["readings"][0], "as worded");
+            if check.get("missing_model").is_none() {
+                assert!(check["model"].as_str().unwrap().starts_with("d = 2"), "{check}");
+            }
+        }
     }
     assert_eq!(claims[0]["id"], "small");
     assert_eq!(claims[1]["id"], "multiplicative");
@@ -209,6 +223,34 @@ fn bad_claim_files_exit_2_with_a_clear_message() {
             "baseline",
         ),
         (replace("measure = { kind = \"observable\", name = \"kurtosis\" }", "measure = { kind = \"hill\", threshold = 3.0 }"), "check[0].measure", "random rules"),
+        // Readings: an unknown key, an empty list, a duplicate or missing name, a
+        // check naming a reading that does not exist, a reading without a check.
+        (format!("{CLAIM}\n[[reading]]\nname = \"a\"\nwhy = \"w\"\ncolour = 1\n"), "reading[0]", "colour"),
+        (replace("source = \"tests/audit.rs\"", "source = \"tests/audit.rs\"\nreading = []"), "bad.toml: reading", "empty"),
+        (format!("{CLAIM}\n[[reading]]\nname = \"a\"\nwhy = \"w\"\n[[reading]]\nname = \"a\"\nwhy = \"v\"\n"), "reading[1].name", "names two readings"),
+        (format!("{CLAIM}\n[[reading]]\nname = \" \"\nwhy = \"w\"\n"), "reading[0].name", "needs a name"),
+        (format!("{CLAIM}\n[[reading]]\nname = \"a\"\nwhy = \"\"\n"), "reading[0].why", "say what"),
+        (
+            format!("{}\n[[reading]]\nname = \"a\"\nwhy = \"w\"\n", replace("what = \"crossing\"", "readings = [\"b\"]\nwhat = \"crossing\"")),
+            "check[1].readings",
+            "no reading `b`",
+        ),
+        (
+            format!("{}\n[[reading]]\nname = \"a\"\nwhy = \"w\"\n", replace("what = \"crossing\"", "readings = []\nwhat = \"crossing\"")),
+            "check[1].readings",
+            "empty",
+        ),
+        (replace("what = \"crossing\"", "readings = [\"a\"]\nwhat = \"crossing\""), "check[1].readings", "declares no [[reading]]"),
+        (
+            format!(
+                "{}\n[[reading]]\nname = \"a\"\nwhy = \"w\"\n[[reading]]\nname = \"b\"\nwhy = \"w\"\n",
+                replace("what = \"kurtosis below 1\"", "readings = [\"a\"]\nwhat = \"kurtosis below 1\"").replace("what = \"crossing\"", "readings = [\"a\"]\nwhat = \"crossing\"")
+            ),
+            "reading[1]",
+            "no check",
+        ),
+        (format!("{CLAIM}\n[[reading]]\nname = \"a\"\nwhy = \"w\"\nset = [\"forcing.strength=-1\"]\n"), "bad.toml", "forcing.strength"),
+        (format!("{CLAIM}\n[[reading]]\nname = \"a\"\nwhy = \"w\"\nset = [\"collision.alpha=0.5\"]\n"), "check[0].sweep.key", "which this check sweeps"),
     ];
     for (text, key, message) in &cases {
         let dir = claims_dir("bad", &[("bad.toml", text)]);
@@ -237,6 +279,86 @@ fn bad_claim_files_exit_2_with_a_clear_message() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.code() == Some(2) && err.contains("--only: nope") && err.contains("small"), "{err}");
     assert!(!dir.join("out").exists());
+}
+
+/// Readings: each is judged on its own checks, with its own scene overrides; the
+/// claim is `depends on reading` when they disagree and takes their verdict when
+/// they agree; runs shared between readings run once.
+#[test]
+fn readings_are_judged_separately_and_combined() {
+    let claim = r#"
+id = "read"
+claim = 2
+statement = "a test claim with two readings"
+source = "tests/audit.rs"
+
+[[reading]]
+name = "loose"
+why = "the kurtosis is below 1"
+
+[[reading]]
+name = "strict"
+why = "the kurtosis is below -1, which no thermostat has"
+
+[[reading]]
+name = "loose, other α"
+why = "the kurtosis is below 1 at α = 0.9"
+set = ["collision.alpha=0.9"]
+
+[[check]]
+readings = ["loose", "loose, other α"]
+what = "kurtosis below 1"
+scene = "scenes/scene.toml"
+measure = { kind = "observable", name = "kurtosis" }
+criterion = { below = 1.0 }
+why = "test"
+quick = []
+full = []
+
+[[check]]
+readings = ["strict"]
+what = "kurtosis below -1"
+scene = "scenes/scene.toml"
+measure = { kind = "observable", name = "kurtosis" }
+criterion = { below = -1.0 }
+why = "test"
+quick = []
+full = []
+"#;
+    let agree = claim.replace("criterion = { below = -1.0 }", "criterion = { below = 2.0 }").replace("id = \"read\"", "id = \"agree\"");
+    let dir = claims_dir("readings", &[("r.toml", claim), ("s.toml", &agree)]);
+    let o = granular(&["audit", "--json", "--claims", dir.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let c = &v["claims"][0];
+    println!("{}", serde_json::to_string_pretty(&c["readings"]).unwrap());
+    let verdicts: Vec<&str> = c["readings"].as_array().unwrap().iter().map(|r| r["verdict"].as_str().unwrap()).collect();
+    assert_eq!(verdicts, ["supported", "contradicted", "supported"]);
+    assert_eq!(c["verdict"], "depends on reading");
+    // The deciding value is the contradicted reading's, and says so.
+    assert!(c["deciding"].as_str().unwrap().starts_with("reading \"strict\""), "{c}");
+    assert_eq!(c["measured"], c["readings"][1]["measured"]);
+    // Check 1 is judged twice (the third reading changes its scene), check 2 once;
+    // the strict reading's check shares the loose one's run.
+    let checks = c["checks"].as_array().unwrap();
+    assert_eq!(checks.len(), 3);
+    assert_eq!(c["readings"][0]["checks"], serde_json::json!([1]));
+    assert_eq!(c["readings"][1]["checks"], serde_json::json!([3]));
+    assert_eq!(c["readings"][2]["checks"], serde_json::json!([2]));
+    assert_eq!(checks[1]["reading_set"], serde_json::json!(["collision.alpha=0.9"]));
+    assert_ne!(checks[0]["runs"][0]["digest"], checks[1]["runs"][0]["digest"]);
+    assert_eq!(checks[0]["runs"][0]["run"], checks[2]["runs"][0]["run"]);
+    // Each reading's value is its own checks' value.
+    for r in c["readings"].as_array().unwrap() {
+        let k = r["checks"][0].as_u64().unwrap() as usize - 1;
+        assert_eq!(r["measured"], checks[k]["values"][0]["mean"], "{r}");
+    }
+    // Readings that agree give their common verdict.
+    assert_eq!(v["claims"][1]["verdict"], "supported");
+    let md = std::fs::read_to_string(dir.join("out/audit.md")).unwrap();
+    assert!(md.contains("**depends on reading** (loose: supported; strict: contradicted; loose, other α: supported)"), "{md}");
+    assert!(md.contains("| strict | 3 |"), "{md}");
+    assert!(md.contains("- model: d = 2, smooth, constant α, white noise; reading \"strict\""), "{md}");
 }
 
 /// A failed control leaves the claim inconclusive (never contradicted); a fit that

@@ -126,10 +126,10 @@ fn elastic_gas_with_noise_heats_as_2dt() {
     assert!(r.observables["temperature"].mean.is_nan() && r.not_measured.contains_key("temperature"));
     assert!(r.observables["energy_drift_rate"].mean > 0.0);
     // The slope of T(t) in independent single-replica runs, and the detection in a
-    // run of them together (`verification::extreme::elastic_heating`).
-    let (m, se, expected, detected, _) = granular::verification::extreme::elastic_heating(granular::verification::Budget::Quick);
+    // run of them together (`studies::extreme::elastic_heating`).
+    let (m, se, expected, detected, _) = granular::studies::extreme::elastic_heating(granular::studies::Budget::Quick);
     assert!(detected, "the elastic gas was not reported as having no steady state");
-    check("dT/dt of an elastic gas under white noise", m, se, expected, granular::verification::extreme::K, 0.0);
+    check("dT/dt of an elastic gas under white noise", m, se, expected, granular::studies::extreme::K, 0.0);
 }
 
 /// Gases that heat without bound through their restitution law (random μ uniform
@@ -139,7 +139,7 @@ fn elastic_gas_with_noise_heats_as_2dt() {
 #[test]
 fn extreme_laws_give_clean_reports() {
     let small = |collision: &str, forcing: &str, d: usize| {
-        let mut s = granular::verification::built_in(d, collision, forcing, 300, 2, 6, 7, 1.0);
+        let mut s = granular::studies::built_in(d, collision, forcing, 300, 2, 6, 7, 1.0);
         s.sampling.c_max = 20.0;
         s
     };
@@ -197,12 +197,12 @@ fn runaway_stops_with_status_3_after_writing() {
 
 /// The smallest gases: a lone pair (N = 2) in free cooling loses exactly the mean
 /// of ln(1 − (1 − α²)cos²θ) per collision over the impact-angle law (closed forms in
-/// `verification::extreme::pair_log_decay`, checked here by quadrature too), in
+/// `studies::extreme::pair_log_decay`, checked here by quadrature too), in
 /// d = 1 (no variance: 2 ln α), 2 and 3; N = 2 and 3 under noise keep the exact
 /// energy balance dissipation = dD(1 − 1/N).
 #[test]
 fn two_and_three_particles() {
-    use granular::verification::extreme::{pair_log_decay, small_systems};
+    use granular::studies::extreme::{pair_log_decay, small_systems};
     // The closed forms against a midpoint quadrature of their integrals.
     let alpha: f64 = 0.6;
     let c = 1.0 - alpha * alpha;
@@ -211,8 +211,8 @@ fn two_and_three_particles() {
     let q3: f64 = (0..m).map(|k| libm::log(1.0 - c * (k as f64 + 0.5) / m as f64)).sum::<f64>() / m as f64;
     println!("pair decay d = 2: closed {:.9}, quadrature {q2:.9}; d = 3: closed {:.9}, quadrature {q3:.9}", pair_log_decay(alpha, 2), pair_log_decay(alpha, 3));
     assert!((pair_log_decay(alpha, 2) - q2).abs() < 1e-8 && (pair_log_decay(alpha, 3) - q3).abs() < 1e-8);
-    for (name, measured, stderr, expected, _) in small_systems(granular::verification::Budget::Quick) {
-        check(&name, measured, stderr, expected, granular::verification::extreme::K, 1e-12);
+    for (name, measured, stderr, expected, _) in small_systems(granular::studies::Budget::Quick) {
+        check(&name, measured, stderr, expected, granular::studies::extreme::K, 1e-12);
     }
 }
 
@@ -222,9 +222,9 @@ fn two_and_three_particles() {
 /// 1 − 1/worst: relative shift ≲ rate × (worst − 1)). Every shipped scene has none.
 #[test]
 fn forced_majorant_exceedances_are_counted_and_their_bias_is_small() {
-    use granular::verification::extreme::{forced_exceedances, K};
+    use granular::studies::extreme::{forced_exceedances, K};
     for factor in [0.5, 0.2] {
-        let (rate, worst, (dt, dt_se), (da, da_se), _) = forced_exceedances(granular::verification::Budget::Quick, factor);
+        let (rate, worst, (dt, dt_se), (da, da_se), _) = forced_exceedances(granular::studies::Budget::Quick, factor);
         println!("cut {factor}: {rate:.2e} exceedances per collision, worst {worst:.2}; ΔT/T = {dt:+.2e} ± {dt_se:.1e}, Δa2 = {da:+.2e} ± {da_se:.1e}");
         assert!(rate > 0.0 && worst > 1.0, "no exceedance was forced");
         let estimate = rate * (worst - 1.0);
@@ -245,7 +245,7 @@ fn forced_majorant_exceedances_are_counted_and_their_bias_is_small() {
 /// to |N(0, R/2)| of mean √(R/π) (4σ).
 #[test]
 fn correlated_sampler_at_vanishing_speed() {
-    for (g, m, se, expected) in granular::verification::extreme::correlated_small_speeds(200_000) {
+    for (g, m, se, expected) in granular::studies::extreme::correlated_small_speeds(200_000) {
         if g <= 1e-6 {
             check(&format!("mean α·g̃ at g̃ = {g:e}"), m, se, expected, 4.0, 0.0);
         }
@@ -256,7 +256,7 @@ fn correlated_sampler_at_vanishing_speed() {
 /// the relaxation, and the drift warning says so.
 #[test]
 fn too_short_warmup_is_detected() {
-    let (tau, tau_se, expected, warned, _) = granular::verification::extreme::slow_relaxation(granular::verification::Budget::Quick, 1);
+    let (tau, tau_se, expected, warned, _) = granular::studies::extreme::slow_relaxation(granular::studies::Budget::Quick, 1);
     println!("relaxation time {tau:.1} ± {tau_se:.1} collisions per particle (ODE {expected:.1})");
     assert!(warned, "the too-short warm-up went unnoticed");
 }

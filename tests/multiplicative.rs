@@ -6,7 +6,7 @@
 
 mod common;
 use common::{check, granular, run};
-use granular::verification::built_in;
+use granular::studies::built_in;
 
 fn multiplicative(d: usize, alpha: f64, delta: f64, step: f64, size: (usize, usize, usize), seed: u64) -> granular::Scene {
     let (n, r, samples) = size;

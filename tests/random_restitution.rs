@@ -12,7 +12,7 @@
 mod common;
 use common::{check, run};
 
-use granular::verification::rrc::{balancing_r, rrc_scene as scene};
+use granular::studies::rrc::{balancing_r, rrc_scene as scene};
 
 /// (a) Uncorrelated μ: the Hill estimates of P(v) extrapolated linearly in 1/t (from
 /// the thresholds with ≥ 1000 values) against the larger root of F(s) = 1.

@@ -15,8 +15,8 @@ use granular::forcing::{FreeCooling, WhiteNoise};
 use granular::geometry::{difference, dot, Dim, Geometry, ImpactSampler, Rotation};
 use granular::rng::{normal, replica_stream};
 use granular::theory::rough::{mean_spin_decay_rate, RoughMaxwellian};
-use granular::verification::built_in;
-use granular::verification::rough::{maxwellian_ratio, rough_warmup};
+use granular::studies::built_in;
+use granular::studies::rough::{maxwellian_ratio, rough_warmup};
 
 /// The Maxwellian temperature equations of theory::rough against a seeded Monte
 /// Carlo integral of the rule itself: independent Maxwellian velocities (T_tr) and

@@ -5,7 +5,7 @@
 use super::measure::{Criterion, Measure};
 use crate::error::InputError;
 use crate::scene::{apply_override, Scene};
-use crate::verification::Budget;
+use crate::studies::Budget;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -28,6 +28,27 @@ pub struct ClaimSpec {
     pub source: String,
     #[serde(rename = "check")]
     pub checks: Vec<CheckSpec>,
+    /// The models the claim's words admit. Without any, the claim has one reading,
+    /// [`AS_WORDED`], made of every check.
+    #[serde(default, rename = "reading")]
+    pub readings: Option<Vec<ReadingSpec>>,
+}
+
+/// The name of the one reading of a claim file that declares none.
+pub const AS_WORDED: &str = "as worded";
+
+/// One reading of a claim: a model its words allow. Its checks are those that
+/// name it in `readings` (every check that names none); `set` is applied to the
+/// scenes of each of them (after the check's own overrides), so one check can be
+/// judged under several conventions.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReadingSpec {
+    pub name: String,
+    /// What this reading takes the words to mean, and why it is admissible.
+    pub why: String,
+    #[serde(default)]
+    pub set: Vec<String>,
 }
 
 /// One measurement that the claim needs, with its own criterion. A claim is
@@ -52,6 +73,9 @@ pub struct CheckSpec {
     /// contradicted or supported.
     #[serde(default)]
     pub control: bool,
+    /// The readings (by name) this check belongs to; every reading by default.
+    #[serde(default)]
+    pub readings: Option<Vec<String>>,
     pub measure: Measure,
     pub criterion: Criterion,
     /// Why this criterion says what the paper says, with the numbers' sources.
@@ -86,12 +110,36 @@ pub struct Sweep {
     pub values: Vec<f64>,
 }
 
-/// A loaded claim: its spec and, for each check, what to run.
+/// A loaded claim: its spec, each check under each distinct set of reading
+/// overrides with what to run, and its readings.
 #[derive(Clone, Debug)]
 pub struct Claim {
     pub file: PathBuf,
     pub spec: ClaimSpec,
-    pub plans: Vec<Plan>,
+    /// The judged checks, in file order (a check judged under two readings with
+    /// different overrides appears twice, next to each other).
+    pub checks: Vec<CheckPlan>,
+    pub readings: Vec<Reading>,
+}
+
+/// One check of the claim file under one set of reading overrides.
+#[derive(Clone, Debug)]
+pub struct CheckPlan {
+    /// Index into `ClaimSpec::checks`.
+    pub spec: usize,
+    /// The readings that judge it.
+    pub readings: Vec<String>,
+    /// The reading overrides applied to its scenes.
+    pub set: Vec<String>,
+    pub plan: Plan,
+}
+
+/// A reading and the judged checks (indices into `Claim::checks`) it consists of.
+#[derive(Clone, Debug)]
+pub struct Reading {
+    pub name: String,
+    pub why: String,
+    pub checks: Vec<usize>,
 }
 
 #[derive(Clone, Debug)]
@@ -158,8 +206,9 @@ pub fn load(file: &Path, budget: Budget) -> Result<Claim, InputError> {
     if spec.checks.iter().all(|c| c.control) {
         return Err(bad("check", "a claim needs at least one [[check]] that is not a control".into()));
     }
+    let readings = reading_specs(&spec).map_err(|(k, m)| bad(&k, m))?;
     let base = file.parent().unwrap_or(Path::new("."));
-    let mut plans = Vec::new();
+    let mut checks: Vec<CheckPlan> = Vec::new();
     for (i, check) in spec.checks.iter().enumerate() {
         let key = |k: &str| format!("check[{i}].{k}");
         check.criterion.validate().map_err(|(k, m)| bad(&key(if k.is_empty() { "criterion".into() } else { format!("criterion.{k}") }.as_str()), m))?;
@@ -176,21 +225,84 @@ pub fn load(file: &Path, budget: Budget) -> Result<Claim, InputError> {
                 return Err(bad(&key("sweep.values"), "the values must be distinct".into()));
             }
         }
-        plans.push(plan(check, i, budget, base, &source)?);
+        // One plan per distinct set of reading overrides, shared by the readings
+        // that apply the same overrides.
+        for r in readings.iter().filter(|r| check.readings.as_ref().is_none_or(|names| names.contains(&r.name))) {
+            // A reading cannot set what the check sweeps: the sweep would undo it.
+            if let Some(s) = &check.sweep {
+                if let Some(o) = r.set.iter().find(|o| o.split_once('=').is_some_and(|(k, _)| k.trim() == s.key)) {
+                    return Err(bad(&key("sweep.key"), format!("reading `{}` sets `{o}`, which this check sweeps", r.name)));
+                }
+            }
+            match checks.iter_mut().find(|c| c.spec == i && c.set == r.set) {
+                Some(c) => c.readings.push(r.name.clone()),
+                None => {
+                    let plan = plan(check, i, &r.set, budget, base, &source)?;
+                    checks.push(CheckPlan { spec: i, readings: vec![r.name.clone()], set: r.set.clone(), plan });
+                }
+            }
+        }
     }
-    Ok(Claim { file: file.to_path_buf(), spec, plans })
+    let readings = readings
+        .into_iter()
+        .map(|r| Reading { checks: (0..checks.len()).filter(|&k| checks[k].readings.contains(&r.name)).collect(), name: r.name, why: r.why })
+        .collect();
+    Ok(Claim { file: file.to_path_buf(), spec, checks, readings })
 }
 
-/// The scenes of one check: the scene with its overrides, the budget's, then each
+/// The claim's readings, validated against its checks: named, distinct, each with
+/// a check that is not a control; every reading a check names exists.
+fn reading_specs(spec: &ClaimSpec) -> Result<Vec<ReadingSpec>, (String, String)> {
+    let readings = match &spec.readings {
+        None => {
+            if let Some(i) = spec.checks.iter().position(|c| c.readings.is_some()) {
+                return Err((format!("check[{i}].readings"), "the claim file declares no [[reading]]".into()));
+            }
+            return Ok(vec![ReadingSpec { name: AS_WORDED.into(), why: String::new(), set: Vec::new() }]);
+        }
+        Some(r) if r.is_empty() => return Err(("reading".into(), "an empty list: declare at least one [[reading]] or none".into())),
+        Some(r) => r.clone(),
+    };
+    for (k, r) in readings.iter().enumerate() {
+        if r.name.trim().is_empty() {
+            return Err((format!("reading[{k}].name"), "a reading needs a name".into()));
+        }
+        if readings[..k].iter().any(|o| o.name == r.name) {
+            return Err((format!("reading[{k}].name"), format!("`{}` names two readings", r.name)));
+        }
+        if r.why.trim().is_empty() {
+            return Err((format!("reading[{k}].why"), "say what this reading takes the words to mean".into()));
+        }
+    }
+    for (i, c) in spec.checks.iter().enumerate() {
+        let Some(names) = &c.readings else { continue };
+        if names.is_empty() {
+            return Err((format!("check[{i}].readings"), "an empty list: name at least one reading, or omit the key for every reading".into()));
+        }
+        if let Some(n) = names.iter().find(|n| !readings.iter().any(|r| r.name == **n)) {
+            let all: Vec<&str> = readings.iter().map(|r| r.name.as_str()).collect();
+            return Err((format!("check[{i}].readings"), format!("no reading `{n}`; the readings are: {}", all.join(", "))));
+        }
+    }
+    for (k, r) in readings.iter().enumerate() {
+        let own = |c: &CheckSpec| c.readings.as_ref().is_none_or(|n| n.contains(&r.name));
+        if !spec.checks.iter().any(|c| own(c) && !c.control) {
+            return Err((format!("reading[{k}]"), format!("reading `{}` has no check that is not a control", r.name)));
+        }
+    }
+    Ok(readings)
+}
+
+/// The scenes of one check: the scene with its overrides, the reading's, the budget's, then each
 /// sweep value and its seed offset; then the baseline, seeded after the sweep.
-fn plan(check: &CheckSpec, i: usize, budget: Budget, base: &Path, source: &str) -> Result<Plan, InputError> {
+fn plan(check: &CheckSpec, i: usize, reading_set: &[String], budget: Budget, base: &Path, source: &str) -> Result<Plan, InputError> {
     let budget_overrides = match budget {
         Budget::Quick => &check.quick,
         Budget::Full => &check.full,
     };
     let (table, scene_source, scene_base) = scene_table(&check.scene, &format!("check[{i}].scene"), base, source)?;
     let mut table = table;
-    for o in check.set.iter().chain(budget_overrides) {
+    for o in check.set.iter().chain(reading_set).chain(budget_overrides) {
         apply_override(&mut table, o).map_err(|e| InputError::new(source, format!("check[{i}]"), e.to_string()))?;
     }
     if let Some(model) = planned_model(&table) {
@@ -218,7 +330,7 @@ fn plan(check: &CheckSpec, i: usize, budget: Budget, base: &Path, source: &str) 
     }
     if let Some(b) = &check.baseline {
         let (mut t, b_source, b_base) = scene_table(&b.scene, &format!("check[{i}].baseline.scene"), base, source)?;
-        for o in b.set.iter().chain(budget_overrides) {
+        for o in b.set.iter().chain(reading_set).chain(budget_overrides) {
             apply_override(&mut t, o).map_err(|e| InputError::new(source, format!("check[{i}].baseline"), e.to_string()))?;
         }
         if let Some(model) = planned_model(&t) {

@@ -3,8 +3,8 @@
 
 use super::{Audit, CheckResult, ClaimResult, Runs};
 use crate::audit::claim::{Claim, Plan};
-use crate::verification::figures;
-use crate::verification::plot::{plot, Series, PALETTE};
+use crate::studies::figures;
+use crate::studies::plot::{plot, Series, PALETTE};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -34,11 +34,11 @@ fn cell(text: &str) -> String {
 /// The table printed on the terminal.
 pub fn table(audit: &Audit) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "{:<4} {:<32} {:>22}  {:<28} {:<16} {:>8}", "#", "claim", "measured ± stderr", "criterion", "verdict", "time/s");
+    let _ = writeln!(s, "{:<4} {:<32} {:>22}  {:<28} {:<18} {:>8}", "#", "claim", "measured ± stderr", "criterion", "verdict", "time/s");
     for c in &audit.claims {
         let _ = writeln!(
             s,
-            "{:<4} {:<32} {:>22}  {:<28} {:<16} {:>8.1}",
+            "{:<4} {:<32} {:>22}  {:<28} {:<18} {:>8.1}",
             c.claim,
             c.id,
             with_error(c.measured, c.stderr),
@@ -46,6 +46,11 @@ pub fn table(audit: &Audit) -> String {
             c.verdict.name(),
             c.wall_seconds
         );
+        if c.readings.len() > 1 {
+            for r in &c.readings {
+                let _ = writeln!(s, "{:<4}   {:<34} {:>20}  {:<28} {:<18}", "", format!("· {}", r.name), with_error(r.measured, r.stderr), r.criterion, r.verdict.name());
+            }
+        }
     }
     let _ = writeln!(s, "\n{} budget, {:.0} s elapsed on {} threads", audit.budget.name(), audit.wall_seconds, audit.threads);
     s
@@ -59,8 +64,8 @@ pub fn write_figures(dir: &Path, audit: &mut Audit, claims: &[Claim], runs: &Run
     for (result, claim) in audit.claims.iter_mut().zip(claims) {
         let mut names = Vec::new();
         let mut drawn: Vec<Vec<usize>> = Vec::new();
-        for (i, (check, plan)) in result.checks.iter().zip(&claim.plans).enumerate() {
-            let Plan::Runs(_) = plan else { continue };
+        for (i, (check, plan)) in result.checks.iter().zip(&claim.checks).enumerate() {
+            let Plan::Runs(_) = &plan.plan else { continue };
             let stem = format!("{}-{}", result.id, i + 1);
             // Checks that measure other things of the same runs share their figures.
             let ids: Vec<usize> = check.runs.iter().map(|r| r.run).collect();
@@ -71,11 +76,14 @@ pub fn write_figures(dir: &Path, audit: &mut Audit, claims: &[Claim], runs: &Run
             if reports.is_empty() {
                 continue;
             }
-            let title = |what: &str| format!("claim {} ({}): {what}", result.claim, result.id);
+            // Every figure names the model (dimension, convention) and the readings.
+            let context = format!("{}; {}", check.model, readings_phrase(&check.readings));
+            let title = |what: &str| format!("claim {} ({}), check {}: {what}\n{context}", result.claim, result.id, i + 1);
             if !shared {
                 distributions(&fig_dir, &stem, &title, &reports, &mut names)?;
             }
-            if let (Some(sweep), Some(observable)) = (&claim.spec.checks[i].sweep, claim.spec.checks[i].measure.swept_observable()) {
+            let spec = &claim.spec.checks[plan.spec];
+            if let (Some(sweep), Some(observable)) = (&spec.sweep, spec.measure.swept_observable()) {
                 let name = format!("{stem}-sweep.svg");
                 sweep_figure(&fig_dir.join(&name), &title(&format!("{observable} against {}", sweep.key)), &sweep.key, observable, &sweep.values, check, runs)?;
                 names.push(format!("figures/{name}"));
@@ -84,6 +92,12 @@ pub fn write_figures(dir: &Path, audit: &mut Audit, claims: &[Claim], runs: &Run
         result.figures = names;
     }
     Ok(())
+}
+
+/// "reading X" or "readings X, Y", as tables and figures name them.
+fn readings_phrase(names: &[String]) -> String {
+    let quoted: Vec<String> = names.iter().map(|n| format!("\"{n}\"")).collect();
+    format!("{} {}", if names.len() == 1 { "reading" } else { "readings" }, quoted.join(", "))
 }
 
 /// P(c_x) on both scales, and μ(α) where the runs record it.
@@ -151,20 +165,21 @@ pub fn markdown(audit: &Audit) -> String {
         s,
         "Verdicts: a value's confidence interval is m ± (kσ + a), σ its standard error (independent replicas, autocorrelation-corrected) and a the stated systematic allowance. \
          *supported*: the interval lies on the claim's side of the criterion; *contradicted*: wholly on the other side; *inconclusive*: it straddles the boundary; \
-         *not implemented*: the model does not exist in this build yet. A claim is supported only if every check is. The measured value shown is the deciding one.\n"
+         *not implemented*: the model does not exist in this build yet. Under each reading (a model the claim's words admit) the claim is supported only if every check of that reading is; \
+         the claim is supported or contradicted only when every reading agrees, otherwise it *depends on reading* and the row lists each reading's verdict. The measured value shown is the deciding one.\n"
     );
     let _ = writeln!(s, "| # | claim | measured ± stderr | at | criterion | verdict | run time (s) |\n|---|---|---|---|---|---|---|");
     for c in &audit.claims {
         let _ = writeln!(
             s,
-            "| {} | [{}](#{}) | {} | {} | {} | **{}** | {:.1} |",
+            "| {} | [{}](#{}) | {} | {} | {} | {} | {:.1} |",
             c.claim,
             c.id,
             c.id,
             with_error(c.measured, c.stderr),
             cell(&c.deciding),
             cell(&c.criterion),
-            c.verdict.name(),
+            cell(&verdict_cell(c)),
             c.wall_seconds
         );
     }
@@ -175,17 +190,50 @@ pub fn markdown(audit: &Audit) -> String {
     s
 }
 
+/// The verdict, and each reading's when there are several.
+pub fn verdict_cell(c: &ClaimResult) -> String {
+    let mut text = format!("**{}**", c.verdict.name());
+    if c.readings.len() > 1 {
+        let each: Vec<String> = c.readings.iter().map(|r| format!("{}: {}", r.name, r.verdict.name())).collect();
+        text.push_str(&format!(" ({})", each.join("; ")));
+    }
+    text
+}
+
 fn claim_section(s: &mut String, c: &ClaimResult) {
     let _ = writeln!(s, "\n## {}\n", c.id);
     let _ = writeln!(s, "**Claim {}** ({}), from `{}`:\n", c.claim, c.source, c.file);
     let _ = writeln!(s, "> {}\n", c.statement.trim());
     let _ = writeln!(s, "**Verdict: {}.**", c.verdict.name());
+    if c.readings.len() > 1 || c.readings.iter().any(|r| !r.why.is_empty()) {
+        let _ = writeln!(s, "\nReadings (the models the claim's words admit; each is judged on its own checks):\n");
+        let _ = writeln!(s, "| reading | checks | measured ± stderr | at | criterion | verdict |\n|---|---|---|---|---|---|");
+        for r in &c.readings {
+            let checks: Vec<String> = r.checks.iter().map(|k| k.to_string()).collect();
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | **{}** |",
+                cell(&r.name),
+                checks.join(", "),
+                with_error(r.measured, r.stderr),
+                cell(&r.deciding),
+                cell(&r.criterion),
+                r.verdict.name()
+            );
+        }
+        let _ = writeln!(s);
+        for r in &c.readings {
+            let _ = writeln!(s, "- *{}*: {}", r.name, r.why.trim());
+        }
+    }
     for (i, k) in c.checks.iter().enumerate() {
         let control = if k.control { " (control: it must pass for the claim to be decided)" } else { "" };
         let _ = writeln!(s, "\n### Check {}: {} — {}{control}\n", i + 1, k.what, k.verdict.name());
         if let Some(m) = &k.missing_model {
             let _ = writeln!(s, "Not run: this build has no {m}. The check is kept so that it runs as soon as the model exists.\n");
         }
+        let set = if k.reading_set.is_empty() { String::new() } else { format!(" (its overrides: `{}`)", k.reading_set.join("`, `")) };
+        let _ = writeln!(s, "- model: {}; {}{set}", if k.model.is_empty() { "—" } else { &k.model }, readings_phrase(&k.readings));
         let _ = writeln!(s, "- measured: {}\n- criterion: {}\n- why: {}\n", k.measure, k.criterion, k.why.trim());
         if !k.values.is_empty() {
             let _ = writeln!(s, "| point | measured ± stderr | verdict | note |\n|---|---|---|---|");

@@ -425,6 +425,9 @@ pub enum Verdict {
     Inconclusive,
     #[serde(rename = "not implemented")]
     NotImplemented,
+    /// The readings of the claim disagree (a claim-level verdict only).
+    #[serde(rename = "depends on reading")]
+    DependsOnReading,
 }
 
 impl Verdict {
@@ -434,6 +437,21 @@ impl Verdict {
             Verdict::Contradicted => "contradicted",
             Verdict::Inconclusive => "inconclusive",
             Verdict::NotImplemented => "not implemented",
+            Verdict::DependsOnReading => "depends on reading",
+        }
+    }
+
+    /// The verdict of a claim judged under several readings: theirs when they all
+    /// agree; `not implemented` when a reading lacks its model; otherwise
+    /// `depends on reading` (a supported or contradicted claim is one that every
+    /// reading supports or contradicts).
+    pub fn of_readings(verdicts: impl IntoIterator<Item = Verdict>) -> Verdict {
+        let v: Vec<Verdict> = verdicts.into_iter().collect();
+        match v.first() {
+            None => Verdict::Inconclusive,
+            Some(&first) if v.iter().all(|&x| x == first) => first,
+            _ if v.contains(&Verdict::NotImplemented) => Verdict::NotImplemented,
+            _ => Verdict::DependsOnReading,
         }
     }
 

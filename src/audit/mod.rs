@@ -13,7 +13,7 @@ pub mod measure;
 use crate::error::InputError;
 use crate::report::Report;
 use crate::scene::Scene;
-use crate::verification::Budget;
+use crate::studies::Budget;
 use claim::{Claim, Plan};
 use measure::{Criterion, Value, Verdict};
 use rayon::prelude::*;
@@ -39,9 +39,11 @@ pub struct ClaimResult {
     pub statement: String,
     pub source: String,
     pub file: String,
+    /// Every reading's verdict when they agree, else `depends on reading`.
     pub verdict: Verdict,
     /// The deciding value: of the first contradicted check, else the first
-    /// undecided one, else the supported value closest to its boundary.
+    /// undecided one, else the supported value closest to its boundary (of the
+    /// first contradicted reading when the readings disagree).
     pub measured: Option<f64>,
     pub stderr: Option<f64>,
     pub criterion: String,
@@ -50,15 +52,36 @@ pub struct ClaimResult {
     /// Sum of the wall times of the runs the claim uses (runs shared by claims
     /// count in each; they run in parallel, so the sum exceeds the elapsed time).
     pub wall_seconds: f64,
+    /// The verdict under each model the claim's words admit.
+    pub readings: Vec<ReadingResult>,
     pub checks: Vec<CheckResult>,
     /// Figure files, relative to the report directory (filled by `document`).
     pub figures: Vec<String>,
+}
+
+/// A claim judged under one reading: its checks must all hold.
+#[derive(Clone, Debug, Serialize)]
+pub struct ReadingResult {
+    pub name: String,
+    pub why: String,
+    pub verdict: Verdict,
+    pub measured: Option<f64>,
+    pub stderr: Option<f64>,
+    pub criterion: String,
+    pub deciding: String,
+    /// The reading's checks: numbers (1-based) into the claim's `checks`.
+    pub checks: Vec<usize>,
 }
 
 #[derive(Clone, Debug, Serialize)]
 pub struct CheckResult {
     pub what: String,
     pub why: String,
+    /// The readings that judge this check, and the overrides they apply to its scenes.
+    pub readings: Vec<String>,
+    pub reading_set: Vec<String>,
+    /// The model its runs simulate: dimension, rule, velocity-scale convention, forcing.
+    pub model: String,
     pub measure: String,
     pub criterion: String,
     #[serde(skip)]
@@ -122,9 +145,9 @@ fn distinct_scenes(claims: &[Claim]) -> (Vec<Scene>, Vec<Vec<Vec<usize>>>) {
     let mut index = Vec::new();
     for c in claims {
         let mut per_check = Vec::new();
-        for p in &c.plans {
+        for p in &c.checks {
             let mut ids = Vec::new();
-            if let Plan::Runs(runs) = p {
+            if let Plan::Runs(runs) = &p.plan {
                 for claim::Point { scene: s, .. } in runs {
                     let key = format!("{}|{}", serde_json::to_string(s).expect("scenes serialise"), s.base_dir.display());
                     let k = keys.iter().position(|x| *x == key).unwrap_or_else(|| {
@@ -146,31 +169,43 @@ fn distinct_scenes(claims: &[Claim]) -> (Vec<Scene>, Vec<Vec<Vec<usize>>>) {
 /// does not depend on the thread count) and decides every claim.
 pub fn run(claims: &[Claim], budget: Budget, claims_dir: &str, progress: crate::run::Progress<'_>) -> (Audit, Runs) {
     let start = Instant::now();
-    let (scenes, index) = distinct_scenes(claims);
     let reports: Vec<Result<Report, String>> =
-        scenes.par_iter().map(|s| crate::run::try_run(s, progress).map_err(|e: InputError| e.to_string())).collect();
+        scenes(claims).par_iter().map(|s| crate::run::try_run(s, progress).map_err(|e: InputError| e.to_string())).collect();
     let runs = Runs { reports };
-    let results = claims.iter().zip(&index).map(|(c, ids)| decide(c, ids, &runs)).collect();
-    let audit = Audit {
+    (judge(claims, budget, claims_dir, &runs, start.elapsed().as_secs_f64()), runs)
+}
+
+/// The distinct scenes of the claims, in the order first requested: the audit's
+/// runs (and a sharded audit's, `shard.rs`).
+pub fn scenes(claims: &[Claim]) -> Vec<Scene> {
+    distinct_scenes(claims).0
+}
+
+/// Decides every claim from the runs of [`scenes`] (in that order), however they
+/// were run; `wall_seconds` is the audit's elapsed time.
+pub fn judge(claims: &[Claim], budget: Budget, claims_dir: &str, runs: &Runs, wall_seconds: f64) -> Audit {
+    let (_, index) = distinct_scenes(claims);
+    Audit {
         budget,
         claims_dir: claims_dir.to_string(),
-        wall_seconds: start.elapsed().as_secs_f64(),
+        wall_seconds,
         threads: rayon::current_num_threads(),
-        claims: results,
-    };
-    (audit, runs)
+        claims: claims.iter().zip(&index).map(|(c, ids)| decide(c, ids, runs)).collect(),
+    }
 }
 
 fn decide(claim: &Claim, ids: &[Vec<usize>], runs: &Runs) -> ClaimResult {
     let mut checks = Vec::new();
-    let mut used = Vec::new();
-    for ((spec, plan), ids) in claim.spec.checks.iter().zip(&claim.plans).zip(ids) {
-        let criterion = spec.criterion.describe();
+    for (check, ids) in claim.checks.iter().zip(ids) {
+        let spec = &claim.spec.checks[check.spec];
         let base = CheckResult {
             what: spec.what.clone(),
             why: spec.why.clone(),
+            readings: check.readings.clone(),
+            reading_set: check.set.clone(),
+            model: String::new(),
             measure: spec.measure.describe(),
-            criterion: criterion.clone(),
+            criterion: spec.criterion.describe(),
             criterion_spec: spec.criterion.clone(),
             verdict: Verdict::NotImplemented,
             control: spec.control,
@@ -178,7 +213,7 @@ fn decide(claim: &Claim, ids: &[Vec<usize>], runs: &Runs) -> ClaimResult {
             values: Vec::new(),
             runs: Vec::new(),
         };
-        let points = match plan {
+        let points = match &check.plan {
             Plan::Runs(points) => points,
             Plan::NotImplemented(model) => {
                 checks.push(CheckResult { missing_model: Some(model.clone()), ..base });
@@ -203,7 +238,6 @@ fn decide(claim: &Claim, ids: &[Vec<usize>], runs: &Runs) -> ClaimResult {
             .iter()
             .zip(ids)
             .map(|(claim::Point { label, scene, .. }, &id)| {
-                used.push(id);
                 let (collisions, wall_seconds, digest, warnings) = match &runs.reports[id] {
                     Ok(r) => (r.collisions, r.wall_seconds, r.digest.clone(), r.diagnostics.warnings.clone()),
                     Err(e) => (0, 0.0, String::new(), vec![format!("the run failed: {e}")]),
@@ -222,32 +256,23 @@ fn decide(claim: &Claim, ids: &[Vec<usize>], runs: &Runs) -> ClaimResult {
             })
             .collect();
         let verdict = Verdict::all(values.iter().map(|v| v.verdict));
-        checks.push(CheckResult { verdict, values, runs: summaries, ..base });
+        let model = points.first().map(|p| describe_model(&p.scene)).unwrap_or_default();
+        checks.push(CheckResult { verdict, values, runs: summaries, model, ..base });
     }
+    let mut used: Vec<usize> = ids.iter().flatten().copied().collect();
     used.sort_unstable();
     used.dedup();
     let wall_seconds = used.iter().filter_map(|&k| runs.report(k)).map(|r| r.wall_seconds).sum::<f64>() + 0.0;
-    // Controls must pass for the other checks to mean anything.
-    let control_failed = checks.iter().any(|c| c.control && c.verdict != Verdict::Supported);
-    let verdict = match Verdict::all(checks.iter().filter(|c| !c.control).map(|c| c.verdict)) {
-        Verdict::NotImplemented => Verdict::NotImplemented,
-        _ if control_failed => Verdict::Inconclusive,
-        v => v,
-    };
-    // The deciding value: of the failed control, else of the claim's own checks.
-    let deciding = checks
+    let readings: Vec<ReadingResult> = claim.readings.iter().map(|r| judge_reading(&r.name, &r.why, &r.checks, &checks)).collect();
+    let verdict = Verdict::of_readings(readings.iter().map(|r| r.verdict));
+    // The claim's deciding value: the only reading's, else the first reading with
+    // the claim's verdict, else (readings disagree) the first contradicted one.
+    let shown = readings
         .iter()
-        .filter(|c| c.control == control_failed)
-        .flat_map(|c| c.values.iter().map(move |v| (c, v)))
-        .min_by(|a, b| rank(a.1).partial_cmp(&rank(b.1)).unwrap_or(std::cmp::Ordering::Equal));
-    let (measured, stderr, criterion, deciding) = match deciding {
-        Some((c, v)) => {
-            let k = 1 + checks.iter().position(|x| std::ptr::eq(x, c)).expect("a check of this claim");
-            let point = if v.value.label == "—" { String::new() } else { format!(", {}", v.value.label) };
-            (Some(v.value.mean).filter(|m| m.is_finite()), Some(v.value.stderr).filter(|s| s.is_finite()), c.criterion.clone(), format!("check {k}{point}"))
-        }
-        None => (None, None, checks.first().map(|c| c.criterion.clone()).unwrap_or_default(), String::new()),
-    };
+        .find(|r| r.verdict == verdict)
+        .or_else(|| readings.iter().find(|r| r.verdict == Verdict::Contradicted))
+        .unwrap_or(&readings[0]);
+    let deciding = if readings.len() > 1 { format!("reading \"{}\": {}", shown.name, shown.deciding) } else { shown.deciding.clone() };
     ClaimResult {
         id: claim.spec.id.clone(),
         claim: claim.spec.claim,
@@ -255,14 +280,61 @@ fn decide(claim: &Claim, ids: &[Vec<usize>], runs: &Runs) -> ClaimResult {
         source: claim.spec.source.clone(),
         file: claim.file.display().to_string(),
         verdict,
-        measured,
-        stderr,
-        criterion,
+        measured: shown.measured,
+        stderr: shown.stderr,
+        criterion: shown.criterion.clone(),
         deciding,
         wall_seconds,
+        readings,
         checks,
         figures: Vec::new(),
     }
+}
+
+/// The verdict of one reading: every check of it must hold, and its controls must
+/// pass for the others to mean anything.
+fn judge_reading(name: &str, why: &str, members: &[usize], checks: &[CheckResult]) -> ReadingResult {
+    let own: Vec<(usize, &CheckResult)> = members.iter().map(|&k| (k, &checks[k])).collect();
+    let control_failed = own.iter().any(|(_, c)| c.control && c.verdict != Verdict::Supported);
+    let verdict = match Verdict::all(own.iter().filter(|(_, c)| !c.control).map(|(_, c)| c.verdict)) {
+        Verdict::NotImplemented => Verdict::NotImplemented,
+        _ if control_failed => Verdict::Inconclusive,
+        v => v,
+    };
+    // The deciding value: of the failed control, else of the reading's own checks.
+    let deciding = own
+        .iter()
+        .filter(|(_, c)| c.control == control_failed)
+        .flat_map(|&(k, c)| c.values.iter().map(move |v| (k, c, v)))
+        .min_by(|a, b| rank(a.2).partial_cmp(&rank(b.2)).unwrap_or(std::cmp::Ordering::Equal));
+    let (measured, stderr, criterion, deciding) = match deciding {
+        Some((k, c, v)) => {
+            let point = if v.value.label == "—" { String::new() } else { format!(", {}", v.value.label) };
+            (Some(v.value.mean).filter(|m| m.is_finite()), Some(v.value.stderr).filter(|s| s.is_finite()), c.criterion.clone(), format!("check {}{point}", k + 1))
+        }
+        None => (None, None, own.first().map(|(_, c)| c.criterion.clone()).unwrap_or_default(), String::new()),
+    };
+    ReadingResult { name: name.to_string(), why: why.to_string(), verdict, measured, stderr, criterion, deciding, checks: members.iter().map(|k| k + 1).collect() }
+}
+
+/// The model a scene simulates, as a table or figure must name it: dimension,
+/// rule (with the correlated rule's velocity scale) and forcing.
+pub fn describe_model(scene: &Scene) -> String {
+    use crate::scene::{CollisionSpec, ForcingSpec};
+    let rule = match &scene.collision {
+        CollisionSpec::Correlated { v0: Some(v0), .. } => format!("correlated, fixed v0 = {v0}"),
+        CollisionSpec::Correlated { scale, .. } => format!("correlated, instantaneous v0, {}", scale.describe()),
+        CollisionSpec::Constant { .. } => "smooth, constant α".into(),
+        CollisionSpec::Random { .. } => "random α, uncorrelated".into(),
+        CollisionSpec::Rough { .. } => "rough".into(),
+        CollisionSpec::Walton { .. } => "Walton (Coulomb friction)".into(),
+    };
+    let forcing = match scene.forcing {
+        ForcingSpec::None {} => "no forcing",
+        ForcingSpec::WhiteNoise { .. } => "white noise",
+        ForcingSpec::Multiplicative { .. } => "multiplicative driving",
+    };
+    format!("d = {}, {rule}, {forcing}", scene.dimension)
 }
 
 /// Orders values for display: contradicted first (largest gap), then undecided,

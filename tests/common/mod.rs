@@ -5,7 +5,7 @@
 use granular::{run, Report, Scene};
 
 #[allow(unused_imports)]
-pub use granular::verification::{free_cooling_scene as free_cooling, thermostat_scene as thermostat};
+pub use granular::studies::{free_cooling_scene as free_cooling, thermostat_scene as thermostat};
 
 pub fn run(scene: &Scene) -> Report {
     run::run(scene, &|_| {})

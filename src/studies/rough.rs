@@ -158,7 +158,7 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
     let _ = writeln!(md, "Regenerate with `cargo run --release -- report rough --budget {} --out {}`.\n", budget.name(), out.display());
     let _ = writeln!(
         md,
-        "Rule `rough` (PHYSICS.md §4), q = 1/2 (discs) and 2/5 (spheres). Each point: N = {n}, {r} replicas, {samples} snapshots 0.5 collisions per particle apart after a warm-up of ten Maxwellian relaxation times of the ratio (at least 40 collisions per particle; `verification::rough::rough_warmup`), its own seed. \
+        "Rule `rough` (PHYSICS.md §4), q = 1/2 (discs) and 2/5 (spheres). Each point: N = {n}, {r} replicas, {samples} snapshots 0.5 collisions per particle apart after a warm-up of ten Maxwellian relaxation times of the ratio (at least 40 collisions per particle; `studies::rough::rough_warmup`), its own seed. \
          Under white noise (translations only, D = 1) the Maxwellian theory gives T_rot/T_tr = q(1+α_t)/(1+2q−α_t) for every α_n and d; in free cooling the root of the balance of PHYSICS.md §6 \
          (`theory::RoughMaxwellian`). a2 and the kurtosis are those of the translational velocities, a2_rot = (d_rot/(d_rot+2))⟨|w|⁴⟩/⟨|w|²⟩² − 1 that of the reduced spins, \
          a11 = ⟨|u|²|w|²⟩/(⟨|u|²⟩⟨|w|²⟩) − 1 their correlation; the Maxwellian closure assumes all three zero, and its miss is the finding. \

@@ -1,6 +1,7 @@
-//! High-precision verification by command (`granular report thermostat`): the
-//! analytic checks of the test suite at larger budgets, written up as a Markdown
-//! report with SVG figures. The scene builders here are also what the tests use.
+//! The studies behind `granular report thermostat|rrc|rough|extreme`: the analytic
+//! checks of the test suite at larger budgets, each written up as one Markdown
+//! report with SVG figures in the top-level `verification/reports/` (which also
+//! holds the claims audit's). The scene builders here are also what the tests use.
 
 pub mod extreme;
 pub mod figures;
@@ -13,7 +14,7 @@ use crate::scene::Scene;
 
 /// How much to spend: `quick` for a look (minutes on 2 cores), `full` for the
 /// committed reports.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Budget {
     Quick,

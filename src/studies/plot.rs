@@ -26,6 +26,8 @@ pub const PALETTE: [RGBColor; 7] = [
 ];
 
 /// Writes an SVG of the series to `path` (through a temporary file and a rename).
+/// The title's first line is the caption; further lines (the model and reading a
+/// figure shows) are printed below it in a smaller font.
 pub fn plot(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series]) -> Result<(), String> {
     let all: Vec<(f64, f64)> = series
         .iter()
@@ -54,8 +56,11 @@ pub fn plot(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Se
         let root = SVGBackend::new(&tmp, (720, 480)).into_drawing_area();
         let e = |e: &dyn std::fmt::Display| e.to_string();
         root.fill(&WHITE).map_err(|x| e(&x))?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 18))
+        let mut area = root.clone();
+        for (k, line) in title.lines().enumerate() {
+            area = area.titled(line, ("sans-serif", if k == 0 { 18 } else { 13 })).map_err(|x| e(&x))?;
+        }
+        let mut chart = ChartBuilder::on(&area)
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(70)

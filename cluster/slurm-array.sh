@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+#SBATCH --job-name=granular
+#SBATCH --array=0-3
+#SBATCH --cpus-per-task=2
+#SBATCH --time=02:00:00
+#SBATCH --output=parts/slurm-%A_%a.out
+#
+# A sharded granular job as a Slurm job array, and its merge.
+#
+# Submit from the project root (this file submits itself, then the merge):
+#
+#     SHARDS=16 bash cluster/slurm-array.sh audit --budget full
+#     SHARDS=8  bash cluster/slurm-array.sh run scenes/thermostat-2d.toml --set replicas=64
+#
+# Task K of the array runs `granular ARGS --shard K/SHARDS --out PARTS` and writes
+# PARTS/part-K-of-SHARDS.granular; a merge job, submitted with
+# --dependency=afterok on the whole array, runs `granular merge PARTS [--out OUT]`
+# once every task has succeeded (its output: PARTS/merge-JOBID.out).
+#
+# Environment: SHARDS (default 4), PARTS (default parts), OUT (the merge's --out;
+# default: the command's own), GRANULAR (default target/release/granular; build
+# it first with `cargo build --release`), CPUS (cpus per task, default 2).
+#
+# A task that failed: rerun that K only, with the same SHARDS, e.g.
+#     SHARDS=16 MERGE=no sbatch --array=5 cluster/slurm-array.sh audit --budget full
+# then merge by hand: target/release/granular merge parts --out verification/reports
+set -euo pipefail
+GRANULAR=${GRANULAR:-target/release/granular}
+SHARDS=${SHARDS:-4}
+PARTS=${PARTS:-parts}
+CPUS=${CPUS:-2}
+
+if [ -z "${SLURM_ARRAY_TASK_ID:-}" ]; then
+    [ "$#" -gt 0 ] || { echo "usage: SHARDS=N bash $0 run|audit|plot|converge ARGS..." >&2; exit 2; }
+    [ -x "$GRANULAR" ] || { echo "$GRANULAR: not built (cargo build --release)" >&2; exit 2; }
+    mkdir -p "$PARTS"
+    export GRANULAR SHARDS PARTS
+    array=$(sbatch --parsable --array="0-$((SHARDS - 1))" --cpus-per-task="$CPUS" --output="$PARTS/slurm-%A_%a.out" "$0" "$@")
+    array=${array%%;*}
+    merge=$(sbatch --parsable --dependency="afterok:$array" --job-name=granular-merge --cpus-per-task="$CPUS" \
+        --output="$PARTS/merge-%j.out" --wrap "'$GRANULAR' merge '$PARTS' ${OUT:+--out '$OUT'}")
+    echo "submitted array job $array ($SHARDS tasks) and merge job $merge"
+    exit 0
+fi
+
+exec "$GRANULAR" "$@" --threads "${SLURM_CPUS_PER_TASK:-1}" --shard "$SLURM_ARRAY_TASK_ID/$SHARDS" --out "$PARTS"

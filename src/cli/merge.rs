@@ -1,0 +1,75 @@
+//! `granular merge`: the parts of a sharded job into the result one process would
+//! have produced (`granular::shard`), printed and written as that command would.
+
+use super::thread_pool;
+use granular::audit::{self, Runs};
+use granular::shard::{self, Job, StoredScene};
+use granular::{converge, InputError};
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(clap::Args)]
+pub struct MergeArgs {
+    /// Part files, or directories of part files (part-*.granular).
+    #[arg(required = true, value_name = "PART_OR_DIR")]
+    parts: Vec<PathBuf>,
+    /// Print the JSON the command prints with --json.
+    #[arg(long)]
+    json: bool,
+    /// Where the command's files go: report.json and summary.txt of a run (none by
+    /// default), audit.md, audit.json and figures/ of an audit (default as for
+    /// `granular audit`), the figures of a sweep (required).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+pub fn execute(a: MergeArgs) -> Result<(), InputError> {
+    let start = Instant::now();
+    let files = shard::part_files(&a.parts)?;
+    let merged = shard::merge_parts(&files)?;
+    let pool = thread_pool(a.threads)?;
+    let wall: f64 = merged.wall_seconds.iter().sum();
+    match merged.job.clone() {
+        Job::Run { scene: StoredScene(scene) } => {
+            let mut reports = pool.install(|| merged.reports(std::slice::from_ref(&scene)))?;
+            let report = reports.remove(0).map_err(|e| InputError::stopped("merge", e))?;
+            if let Some(dir) = &a.out {
+                super::ensure_writable_dir(dir)?;
+            }
+            super::run::write(&report, a.out.as_deref(), a.json)
+        }
+        Job::Audit { claims_dir, given, budget, only, claims } => {
+            // Read the claims by the path the shards were given when it still leads
+            // there (file names in the report then read as in one process).
+            let dir = if std::fs::canonicalize(&given).is_ok_and(|d| d == claims_dir) { PathBuf::from(&given) } else { claims_dir.clone() };
+            let selected = super::audit::select_claims(&dir, budget, &only)?;
+            if super::audit::claims_hash(&selected)? != claims {
+                return Err(InputError::new(claims_dir.display().to_string(), "", "the claim files changed since the parts were written: rerun the shards"));
+            }
+            let reports = pool.install(|| merged.reports(&audit::scenes(&selected)))?;
+            let runs = Runs { reports };
+            // The audit's elapsed time is the shards' total run time plus the merge's.
+            let result = pool.install(|| audit::judge(&selected, budget, &given, &runs, wall + start.elapsed().as_secs_f64()));
+            let out = a.out.unwrap_or_else(|| super::audit::default_out(budget));
+            super::audit::write(&out, a.json, result, &selected, &runs)
+        }
+        Job::Sweep { title, labels, scenes } => {
+            let out = a.out.ok_or_else(|| InputError::new("--out", "", "a sweep's merge writes figures: give --out DIR"))?;
+            let scenes: Vec<_> = scenes.into_iter().map(|s| s.0).collect();
+            let reports = pool.install(|| merged.reports(&scenes))?;
+            let reports = reports.into_iter().collect::<Result<Vec<_>, _>>().map_err(|e| InputError::stopped("merge", e))?;
+            super::plot::write_figures(&out, &title, &labels, &reports)
+        }
+        Job::Converge { scene: StoredScene(scene), observable, rungs, ladder } => {
+            let plans = converge::plan(&scene, &observable, rungs, &ladder)?;
+            let scenes: Vec<_> = plans.iter().map(|p| p.scene.clone()).collect();
+            let reports = pool.install(|| merged.reports(&scenes))?;
+            let reports = reports.into_iter().collect::<Result<Vec<_>, _>>().map_err(|e| InputError::stopped("merge", e))?;
+            super::converge::print(&converge::finish(&scene, &observable, &plans, &reports), a.json);
+            Ok(())
+        }
+    }
+}
