@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # A sharded granular job with GNU parallel, then its merge: on one workstation, or
-# over ssh (add --sshlogin to the parallel line; each host needs the same build and
-# the scene or claim files at the same relative paths).
+# over ssh with a shared filesystem (add --sshlogin HOSTS --workdir . to the
+# parallel line; each host needs the same build; without a shared filesystem add
+# --return "$PARTS/part-{}-*.granular" so the parts come back for the merge).
 #
 #     SHARDS=8 JOBS=2 bash cluster/parallel.sh audit --budget full
 #     SHARDS=4 bash cluster/parallel.sh run scenes/thermostat-2d.toml --set replicas=16

@@ -21,9 +21,12 @@
 # default: the command's own), GRANULAR (default target/release/granular; build
 # it first with `cargo build --release`), CPUS (cpus per task, default 2).
 #
-# A task that failed: rerun that K only, with the same SHARDS, e.g.
-#     SHARDS=16 MERGE=no sbatch --array=5 cluster/slurm-array.sh audit --budget full
-# then merge by hand: target/release/granular merge parts --out verification/reports
+# N is SHARDS, never $SLURM_ARRAY_TASK_COUNT, so that a rerun of some tasks keeps
+# the sharding. A task that failed: the merge job stays pending (scancel it), then
+# rerun that K only, with the same SHARDS, e.g.
+#     sbatch --array=5 --export=ALL,SHARDS=16,PARTS=parts,GRANULAR=target/release/granular cluster/slurm-array.sh audit --budget full
+# and merge by hand: target/release/granular merge parts --out verification/reports
+# Use a fresh PARTS directory for each job: the merge refuses parts of another job.
 set -euo pipefail
 GRANULAR=${GRANULAR:-target/release/granular}
 SHARDS=${SHARDS:-4}
@@ -34,8 +37,9 @@ if [ -z "${SLURM_ARRAY_TASK_ID:-}" ]; then
     [ "$#" -gt 0 ] || { echo "usage: SHARDS=N bash $0 run|audit|plot|converge ARGS..." >&2; exit 2; }
     [ -x "$GRANULAR" ] || { echo "$GRANULAR: not built (cargo build --release)" >&2; exit 2; }
     mkdir -p "$PARTS"
-    export GRANULAR SHARDS PARTS
-    array=$(sbatch --parsable --array="0-$((SHARDS - 1))" --cpus-per-task="$CPUS" --output="$PARTS/slurm-%A_%a.out" "$0" "$@")
+    # The tasks get the values explicitly (some sites submit with SBATCH_EXPORT=NONE).
+    array=$(sbatch --parsable --array="0-$((SHARDS - 1))" --cpus-per-task="$CPUS" --output="$PARTS/slurm-%A_%a.out" \
+        --export="ALL,GRANULAR=$GRANULAR,SHARDS=$SHARDS,PARTS=$PARTS" "$0" "$@")
     array=${array%%;*}
     merge=$(sbatch --parsable --dependency="afterok:$array" --job-name=granular-merge --cpus-per-task="$CPUS" \
         --output="$PARTS/merge-%j.out" --wrap "'$GRANULAR' merge '$PARTS' ${OUT:+--out '$OUT'}")

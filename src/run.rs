@@ -171,52 +171,63 @@ pub struct Control<'a> {
     /// Run only these replicas (a shard's share, `shard.rs`): each hands its final
     /// state to `save`, and the outcome has no report.
     pub replicas: Option<Vec<usize>>,
+    /// Resumed replicas that had stopped early (a merge of shards): they are not
+    /// run on, and the run reports their stops as one process does.
+    pub stops: Vec<(usize, Stop)>,
 }
 
 impl<'a> Control<'a> {
     /// No periodic saves and no stop: `save` gets the final states, `resume` the
     /// states to continue from, `replicas` the share to run.
     pub fn quiet(stop: &'a AtomicU8, save: &'a (dyn Fn(ReplicaState) + Sync), resume: Vec<ReplicaState>, replicas: Option<Vec<usize>>) -> Self {
-        Control { every: Duration::from_secs(u64::MAX / 4), stop, save, resume, replicas }
+        Control { every: Duration::from_secs(u64::MAX / 4), stop, save, resume, replicas, stops: Vec::new() }
     }
 }
 
-/// Runs `replicas` of the scene to their end and returns their final states, in the
-/// order given; a replica that stops early makes it an error (its message names the
-/// replica). One shard's share of a sharded job: the states, merged in replica order
-/// by [`report_from_states`], give the report of the whole run, bit for bit.
-pub fn run_replicas(scene: &Scene, replicas: &[usize], progress: Progress<'_>) -> Result<Vec<ReplicaState>, InputError> {
+/// Runs `replicas` of the scene to their end and returns their states, in the
+/// order given, each with why it stopped early if it did (its state is then the one
+/// at the stop). One shard's share of a sharded job: merged in replica order by
+/// [`report_from_states`], they give what one process gives, bit for bit.
+pub fn run_replicas(scene: &Scene, replicas: &[usize], progress: Progress<'_>) -> Result<Vec<(ReplicaState, Option<Stop>)>, InputError> {
     let states = std::sync::Mutex::new(Vec::new());
     let save = |s: ReplicaState| states.lock().expect("not poisoned").push(s);
     let stop = AtomicU8::new(0);
     let control = Control::quiet(&stop, &save, Vec::new(), Some(replicas.to_vec()));
     let outcome = execute(scene, progress, Some(&control))?;
-    if let Some(e) = outcome.stopped {
-        return Err(e);
-    }
     let mut states = states.into_inner().expect("not poisoned");
     states.sort_by_key(|s| replicas.iter().position(|&r| r == s.replica));
-    Ok(states)
+    Ok(states
+        .into_iter()
+        .map(|s| {
+            let why = outcome.replica_stops.iter().find(|(r, _)| *r == s.replica).map(|(_, x)| x.clone());
+            (s, why)
+        })
+        .collect())
 }
 
-/// The report of a run from the final states of all its replicas (as
-/// [`run_replicas`] returns them, from any number of shards): identical to the
-/// report of the run in one process but for `wall_seconds`, given here, and the
-/// speed derived from it.
-pub fn report_from_states(scene: &Scene, states: Vec<ReplicaState>, wall_seconds: f64) -> Result<Report, InputError> {
-    if let Some(r) = (0..scene.replicas).find(|r| !states.iter().any(|s| s.replica == *r && s.next_snapshot > scene.sampling.samples)) {
+/// The outcome of a run from the states of all its replicas (as [`run_replicas`]
+/// returns them, from any number of shards): the report and the stop of the run in
+/// one process, bit for bit, but for `wall_seconds`, given here, and the speed
+/// derived from it.
+pub fn report_from_states(scene: &Scene, states: Vec<(ReplicaState, Option<Stop>)>, wall_seconds: f64) -> Result<Outcome, InputError> {
+    let stops: Vec<(usize, Stop)> = states.iter().filter_map(|(s, x)| x.clone().map(|x| (s.replica, x))).collect();
+    let mut states: Vec<ReplicaState> = states.into_iter().map(|(s, _)| s).collect();
+    if let Some(r) = (0..scene.replicas).find(|r| !states.iter().any(|s| s.replica == *r && (s.next_snapshot > scene.sampling.samples || stops.iter().any(|(x, _)| x == r)))) {
         return Err(InputError::new("merge", "", format!("replica {r} of {:?} has not finished", scene.name)));
     }
-    let stop = AtomicU8::new(0);
-    let control = Control::quiet(&stop, &|_| {}, states, None);
-    let outcome = execute(scene, &|_| {}, Some(&control))?;
-    if let Some(e) = outcome.stopped {
-        return Err(e);
+    // A stopped replica is summarised as it stood: nothing more is run.
+    for s in states.iter_mut() {
+        s.next_snapshot = s.next_snapshot.max(scene.sampling.samples + 1);
     }
-    let mut report = outcome.report.expect("a run that did not stop has a report");
-    report.wall_seconds = wall_seconds;
-    report.diagnostics.collisions_per_second = if wall_seconds > 0.0 { report.collisions as f64 / wall_seconds } else { 0.0 };
-    Ok(report)
+    let stop = AtomicU8::new(0);
+    let mut control = Control::quiet(&stop, &|_| {}, states, None);
+    control.stops = stops;
+    let mut outcome = execute(scene, &|_| {}, Some(&control))?;
+    if let Some(report) = outcome.report.as_mut() {
+        report.wall_seconds = wall_seconds;
+        report.diagnostics.collisions_per_second = if wall_seconds > 0.0 { report.collisions as f64 / wall_seconds } else { 0.0 };
+    }
+    Ok(outcome)
 }
 
 /// A run that ended: its report (absent if it stopped before two averaged
@@ -225,6 +236,9 @@ pub fn report_from_states(scene: &Scene, states: Vec<ReplicaState>, wall_seconds
 pub struct Outcome {
     pub report: Option<Report>,
     pub stopped: Option<InputError>,
+    /// Every replica that stopped early, in replica order, and why (a shard's share
+    /// keeps them all for the merge).
+    pub replica_stops: Vec<(usize, Stop)>,
 }
 
 fn run_model<R, F, const D: usize>(scene: &Scene, rule: R, forcing: F, progress: Progress<'_>, control: Option<&Control<'_>>) -> Result<Outcome, InputError>
@@ -264,40 +278,49 @@ where
                     (engine, recorder, 0)
                 }
             };
-            Ok(run_replica(scene, replica, engine, recorder, next, progress, control))
+            let mut result = run_replica(scene, replica, engine, recorder, next, progress, control);
+            // A merged replica that had stopped in its shard stops here too.
+            if let Some((_, why)) = control.and_then(|c| c.stops.iter().find(|(r, _)| *r == replica)) {
+                result.stop = Some(why.clone());
+            }
+            Ok(result)
         })
         .collect();
     let results = results.into_iter().collect::<Result<Vec<_>, _>>()?;
-    let stopped = results.iter().zip(&wanted).find_map(|(r, &replica)| r.stop.as_ref().map(|s| stop_error(scene, replica, s)));
+    let replica_stops: Vec<(usize, Stop)> = results.iter().zip(&wanted).filter_map(|(r, &replica)| r.stop.clone().map(|s| (replica, s))).collect();
+    let stopped = replica_stops.first().map(|(replica, s)| stop_error(scene, *replica, s));
     if control.is_some_and(|c| c.replicas.is_some()) {
-        // A shard's share: the final states went to `save`; the report is the merge's.
-        return Ok(Outcome { report: None, stopped });
+        // A shard's share: the states (final, or at the stop) went to `save`; the
+        // report is the merge's.
+        return Ok(Outcome { report: None, stopped, replica_stops });
     }
     if stopped.is_none() {
-        return Ok(Outcome { report: Some(summarise(scene, results, start.elapsed().as_secs_f64())), stopped: None });
+        return Ok(Outcome { report: Some(summarise(scene, results, start.elapsed().as_secs_f64())), stopped: None, replica_stops });
     }
-    // What was measured before the stop: every replica cut to the snapshots all of
-    // them reached (the estimators need equal lengths), if any was averaged.
-    let mut results = results;
+    let report = stopped_report(scene, results, start.elapsed().as_secs_f64());
+    Ok(Outcome { stopped: stopped.map(|e| stop_suffix(e, report.is_none())), report, replica_stops })
+}
+
+/// What was measured before a stop: every replica cut to the snapshots all of them
+/// reached (the estimators need equal lengths), if any was averaged.
+fn stopped_report(scene: &Scene, mut results: Vec<ReplicaResult>, wall_seconds: f64) -> Option<Report> {
     let shortest = results.iter().map(|r| r.recorder.time.len()).min().unwrap_or(0);
-    let report = (shortest >= 3).then(|| {
+    (shortest >= 3).then(|| {
         for r in results.iter_mut() {
             r.recorder.truncate(shortest);
         }
-        let mut report = summarise(scene, results, start.elapsed().as_secs_f64());
-        report.diagnostics.warnings.push(format!(
-            "the run stopped early: these results use the first {} snapshots of every replica",
-            shortest - 1
-        ));
+        let mut report = summarise(scene, results, wall_seconds);
+        report.diagnostics.warnings.push(format!("the run stopped early: these results use the first {} snapshots of every replica", shortest - 1));
         report
-    });
-    let stopped = stopped.map(|mut e| {
-        if report.is_none() && e.status == 3 {
-            e.message.push_str("; nothing was measured (the run stopped before two averaged snapshots)");
-        }
-        e
-    });
-    Ok(Outcome { report, stopped })
+    })
+}
+
+/// The stop's message, saying so when nothing could be measured.
+fn stop_suffix(mut e: InputError, nothing: bool) -> InputError {
+    if nothing && e.status == 3 {
+        e.message.push_str("; nothing was measured (the run stopped before two averaged snapshots)");
+    }
+    e
 }
 
 /// The empty record of a replica of this scene.
@@ -349,8 +372,10 @@ fn stop_error(scene: &Scene, replica: usize, stop: &Stop) -> InputError {
     }
 }
 
-/// Why a replica stopped before its budget.
-enum Stop {
+/// Why a replica stopped before its budget (kept in a shard's part, so that the
+/// merge reports the stop exactly as one process does).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Stop {
     /// No pair can collide (collisions per particle reached).
     Frozen(f64),
     /// The temperature left [10⁻⁶, 10⁶] × the reference temperature: no steady state.
@@ -428,7 +453,10 @@ where
         recorder.record(&engine.snapshot());
         k += 1;
     }
-    if let (Some(c), None) = (control, &stop) {
+    // The final state; a shard's share also hands over the state at a stop (not an
+    // interruption, saved above), which the merge needs for the partial report.
+    let shard = control.is_some_and(|c| c.replicas.is_some()) && !matches!(stop, Some(Stop::Interrupted(_)));
+    if let Some(c) = control.filter(|_| stop.is_none() || shard) {
         (c.save)(ReplicaState { replica, engine: engine.checkpoint(), recorder: recorder.clone(), next_snapshot: k });
     }
     ReplicaResult {

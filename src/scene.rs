@@ -374,6 +374,9 @@ pub const MAX_PARTICLES: usize = 1 << 31;
 pub const MAX_COLLISIONS: f64 = 1e15;
 /// Largest memory a scene may ask for (particles and recorded series), in bytes.
 pub const MAX_MEMORY: f64 = 16.0 * (1u64 << 30) as f64;
+/// Most replicas a scene may ask for.
+pub const MAX_REPLICAS: usize = 1_000_000;
+
 /// Largest free-cooling depth −ln(T_end/T0) a scene may ask for (f64 ends near e^(−709)).
 pub const MAX_COOLING_DEPTH: f64 = 600.0;
 
@@ -442,8 +445,8 @@ impl Scene {
         if !(2..=MAX_PARTICLES).contains(&self.particles) {
             return err("particles", format!("must be in [2, {MAX_PARTICLES}] (got {})", self.particles));
         }
-        if !(1..=1_000_000).contains(&self.replicas) {
-            return err("replicas", format!("must be in [1, 1000000] (got {})", self.replicas));
+        if !(1..=MAX_REPLICAS).contains(&self.replicas) {
+            return err("replicas", format!("must be in [1, {MAX_REPLICAS}] (got {})", self.replicas));
         }
         positive(source, "density", self.density)?;
         if let Some(t) = self.initial_temperature {

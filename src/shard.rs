@@ -91,7 +91,9 @@ pub struct StoredScene(pub Scene);
 
 impl Serialize for StoredScene {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        (&self.0, self.0.base_dir.display().to_string()).serialize(s)
+        // Absolute, so that a merge run from another directory finds the files.
+        let base = std::fs::canonicalize(&self.0.base_dir).unwrap_or_else(|_| self.0.base_dir.clone());
+        (&self.0, base.display().to_string()).serialize(s)
     }
 }
 
@@ -104,6 +106,27 @@ impl<'de> Deserialize<'de> for StoredScene {
 }
 
 impl Job {
+    /// What makes two parts belong to one job: the command and its inputs, without
+    /// the paths they were read from (the machines of a cluster may mount the
+    /// project elsewhere; the scene keys and the claims hash carry the contents).
+    pub fn identity(&self) -> serde_json::Value {
+        match self {
+            Job::Run { scene } => serde_json::json!({ "run": scene.0 }),
+            Job::Audit { budget, only, claims, .. } => {
+                let mut only = only.clone();
+                only.sort();
+                only.dedup();
+                serde_json::json!({ "audit": { "budget": budget, "only": only, "claims": claims } })
+            }
+            Job::Sweep { title, labels, scenes } => {
+                serde_json::json!({ "sweep": { "title": title, "labels": labels, "scenes": scenes.iter().map(|s| &s.0).collect::<Vec<_>>() } })
+            }
+            Job::Converge { scene, observable, rungs, ladder } => {
+                serde_json::json!({ "converge": { "scene": scene.0, "observable": observable, "rungs": rungs, "ladder": ladder } })
+            }
+        }
+    }
+
     /// One line naming the job in errors.
     pub fn describe(&self) -> String {
         match self {
@@ -119,8 +142,9 @@ impl Job {
 }
 
 /// A scene of the job as part files name it: a hash of the scene as run (overrides
-/// applied; not the directory it was read from, which may differ between the
-/// machines of a cluster), its seed, replica count and name.
+/// applied, and the contents of a μ table it reads; not the directory it was read
+/// from, which may differ between the machines of a cluster), its seed, replica
+/// count and name.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SceneKey {
     pub hash: String,
@@ -133,6 +157,10 @@ impl SceneKey {
     pub fn of(scene: &Scene) -> Self {
         let mut h = Fnv::new();
         h.bytes(serde_json::to_string(scene).expect("scenes serialise").as_bytes());
+        // A tabulated μ(α) is named by its file: its contents are part of the scene.
+        if let crate::scene::CollisionSpec::Random { mu: crate::scene::MuSpec::Table { file } } = &scene.collision {
+            h.bytes(&std::fs::read(scene.base_dir.join(file)).unwrap_or_default());
+        }
         SceneKey { hash: format!("{:016x}", h.0), seed: scene.seed, replicas: scene.replicas, name: scene.name.clone() }
     }
 }
@@ -182,11 +210,12 @@ pub fn units_of(scenes: &[Scene], shard: Shard) -> Vec<Unit> {
     deal(scenes, shard.count).into_iter().filter(|&(_, k)| k == shard.index).map(|(u, _)| u).collect()
 }
 
-/// What one unit left: its final state, or the one-line reason its replica stopped.
+/// What one unit left: its final state, or its state when it stopped early and why.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct UnitState {
     pub unit: Unit,
-    pub state: Result<ReplicaState, String>,
+    pub state: ReplicaState,
+    pub stop: Option<run::Stop>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -202,6 +231,8 @@ pub struct Header {
     pub units: Vec<Unit>,
     /// This shard's wall time on each scene (0 where it ran none of its units).
     pub wall_seconds: Vec<f64>,
+    /// The shard's elapsed time.
+    pub elapsed_seconds: f64,
 }
 
 /// One shard's results.
@@ -213,25 +244,23 @@ pub struct Part {
 
 /// Runs shard `shard`'s units of `scenes` (scenes in parallel, and their replicas)
 /// and returns its part. `progress` as for a run.
-pub fn run_shard(job: Job, scenes: &[Scene], shard: Shard, progress: Progress<'_>) -> Part {
+pub fn run_shard(job: Job, scenes: &[Scene], shard: Shard, progress: Progress<'_>) -> Result<Part, InputError> {
+    let start = Instant::now();
     let units = units_of(scenes, shard);
     let per_scene: Vec<(usize, Vec<usize>)> = (0..scenes.len())
         .map(|p| (p, units.iter().filter(|u| u.point == p).map(|u| u.replica).collect::<Vec<_>>()))
         .filter(|(_, r)| !r.is_empty())
         .collect();
-    let results: Vec<(usize, f64, Vec<UnitState>)> = per_scene
+    let results: Vec<Result<(usize, f64, Vec<UnitState>), InputError>> = per_scene
         .par_iter()
         .map(|(point, replicas)| {
             let start = Instant::now();
-            let states = match run::run_replicas(&scenes[*point], replicas, progress) {
-                Ok(states) => states.into_iter().map(|s| UnitState { unit: Unit { point: *point, replica: s.replica }, state: Ok(s) }).collect(),
-                // The scene failed as it would in one process; every unit of it here
-                // carries the message (the merge reports the lowest replica's).
-                Err(e) => replicas.iter().map(|&r| UnitState { unit: Unit { point: *point, replica: r }, state: Err(e.to_string()) }).collect(),
-            };
-            (*point, start.elapsed().as_secs_f64(), states)
+            let states = run::run_replicas(&scenes[*point], replicas, progress)?;
+            let states = states.into_iter().map(|(s, stop)| UnitState { unit: Unit { point: *point, replica: s.replica }, state: s, stop }).collect();
+            Ok((*point, start.elapsed().as_secs_f64(), states))
         })
         .collect();
+    let results = results.into_iter().collect::<Result<Vec<_>, _>>()?;
     let mut wall_seconds = vec![0.0; scenes.len()];
     let mut states = Vec::new();
     for (point, wall, s) in results {
@@ -247,8 +276,9 @@ pub fn run_shard(job: Job, scenes: &[Scene], shard: Shard, progress: Progress<'_
         scenes: scenes.iter().map(SceneKey::of).collect(),
         units,
         wall_seconds,
+        elapsed_seconds: start.elapsed().as_secs_f64(),
     };
-    Part { header, states }
+    Ok(Part { header, states })
 }
 
 impl Part {
@@ -299,8 +329,16 @@ impl Part {
             )));
         }
         let states: Vec<UnitState> = bincode::deserialize(section()?).map_err(|e| bad(format!("unreadable unit states: {e}")))?;
+        if at != body.len() {
+            return Err(bad("bytes after the last section".into()));
+        }
         let listed: Vec<Unit> = states.iter().map(|s| s.unit).collect();
-        if listed != header.units || header.wall_seconds.len() != header.scenes.len() {
+        let consistent = listed == header.units
+            && header.wall_seconds.len() == header.scenes.len()
+            && states.iter().all(|s| s.state.replica == s.unit.replica)
+            && header.scenes.iter().all(|k| k.replicas <= crate::scene::MAX_REPLICAS)
+            && header.units.iter().all(|u| u.point < header.scenes.len() && u.replica < header.scenes[u.point].replicas);
+        if !consistent {
             return Err(bad("the unit states do not match the header's unit list".into()));
         }
         Ok(Part { header, states })
@@ -350,8 +388,10 @@ pub fn part_files(args: &[PathBuf]) -> Result<Vec<PathBuf>, InputError> {
 pub struct Merged {
     pub job: Job,
     pub scenes: Vec<SceneKey>,
-    pub states: Vec<Result<Vec<ReplicaState>, String>>,
+    pub states: Vec<Vec<(ReplicaState, Option<run::Stop>)>>,
     pub wall_seconds: Vec<f64>,
+    /// The sum of the shards' elapsed times.
+    pub elapsed_seconds: f64,
 }
 
 /// Reads the parts and checks that they make one whole job of this build: the
@@ -360,7 +400,7 @@ pub fn merge_parts(files: &[PathBuf]) -> Result<Merged, InputError> {
     let parts: Vec<(String, Part)> = files.iter().map(|f| Part::read(f).map(|p| (f.display().to_string(), p))).collect::<Result<_, _>>()?;
     let (first_name, first) = &parts[0];
     for (name, p) in &parts[1..] {
-        if p.header.job != first.header.job || p.header.scenes != first.header.scenes {
+        if p.header.job.identity() != first.header.job.identity() || p.header.scenes != first.header.scenes {
             return Err(InputError::new(
                 "merge",
                 "",
@@ -416,27 +456,16 @@ pub fn merge_parts(files: &[PathBuf]) -> Result<Merged, InputError> {
             format!("missing units: {}; the parts given are shards {} of the job: {rerun}", missing.join("; "), have.join(", ")),
         ));
     }
-    let states = owner
-        .into_iter()
-        .map(|v| {
-            let mut out = Vec::new();
-            for (_, u) in v.into_iter().flatten() {
-                match u.state {
-                    Ok(s) => out.push(s),
-                    // The lowest failing replica's message, as one process reports it.
-                    Err(e) => return Err(e),
-                }
-            }
-            Ok(out)
-        })
-        .collect();
-    Ok(Merged { job: first.header.job.clone(), scenes, states, wall_seconds })
+    let states = owner.into_iter().map(|v| v.into_iter().flatten().map(|(_, u)| (u.state, u.stop)).collect()).collect();
+    let elapsed_seconds = parts.iter().map(|(_, p)| p.header.elapsed_seconds).sum();
+    Ok(Merged { job: first.header.job.clone(), scenes, states, wall_seconds, elapsed_seconds })
 }
 
 impl Merged {
     /// Checks that `scenes` (rebuilt from the job's inputs) are the scenes the parts
-    /// ran, and returns each one's report or the reason it failed, in order.
-    pub fn reports(self, scenes: &[Scene]) -> Result<Vec<Result<crate::report::Report, String>>, InputError> {
+    /// ran, and returns each one's outcome (its report and, if a replica stopped
+    /// early, the stop one process reports), in order.
+    pub fn outcomes(self, scenes: &[Scene]) -> Result<Vec<run::Outcome>, InputError> {
         let keys: Vec<SceneKey> = scenes.iter().map(SceneKey::of).collect();
         if keys != self.scenes {
             let k = keys.iter().zip(&self.scenes).position(|(a, b)| a != b).unwrap_or(keys.len().min(self.scenes.len()));
@@ -454,11 +483,21 @@ impl Merged {
             .par_iter()
             .zip(self.states.into_par_iter())
             .zip(self.wall_seconds.into_par_iter())
-            .map(|((scene, states), wall)| match states {
-                Ok(states) => run::report_from_states(scene, states, wall).map(Ok),
-                Err(e) => Ok(Err(e)),
-            })
+            .map(|((scene, states), wall)| run::report_from_states(scene, states, wall))
             .collect()
+    }
+
+    /// As [`Merged::outcomes`], each as `run::try_run` gives it: the report, or the
+    /// stop as an error.
+    pub fn reports(self, scenes: &[Scene]) -> Result<Vec<Result<crate::report::Report, InputError>>, InputError> {
+        Ok(self
+            .outcomes(scenes)?
+            .into_iter()
+            .map(|o| match o.stopped {
+                Some(e) => Err(e),
+                None => Ok(o.report.expect("a run that did not stop has a report")),
+            })
+            .collect())
     }
 }
 

@@ -251,6 +251,7 @@ fn bad_claim_files_exit_2_with_a_clear_message() {
         ),
         (format!("{CLAIM}\n[[reading]]\nname = \"a\"\nwhy = \"w\"\nset = [\"forcing.strength=-1\"]\n"), "bad.toml", "forcing.strength"),
         (format!("{CLAIM}\n[[reading]]\nname = \"a\"\nwhy = \"w\"\nset = [\"collision.alpha=0.5\"]\n"), "check[0].sweep.key", "which this check sweeps"),
+        (format!("{CLAIM}\n[[reading]]\nname = \"a\"\nwhy = \"w\"\nset = [\"sampling.samples=10\"]\n"), "check[0].set", "sets too"),
     ];
     for (text, key, message) in &cases {
         let dir = claims_dir("bad", &[("bad.toml", text)]);

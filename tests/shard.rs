@@ -184,7 +184,7 @@ fn a_stopped_replica_is_reported_by_the_merge() {
         "dimension = 2\nparticles = 400\nreplicas = 3\n[collision]\nrule = \"constant\"\nalpha = 0.9\n[forcing]\nkind = \"multiplicative\"\nstrength = 1.0\ndelta = 1.5\n[sampling]\nwarmup = 0.05\nsamples = 400\ninterval = 0.05\n",
     )
     .unwrap();
-    let single = granular(&["run", scene.to_str().unwrap()]);
+    let single = granular(&["run", scene.to_str().unwrap(), "--json"]);
     assert_eq!(single.status.code(), Some(3));
     let parts = dir.join("parts");
     for k in 0..3 {
@@ -192,13 +192,17 @@ fn a_stopped_replica_is_reported_by_the_merge() {
         let o = granular(&["run", scene.to_str().unwrap(), "--shard", &shard, "--out", parts.to_str().unwrap()]);
         assert!(o.status.success(), "a shard records a stop in its part: {}", String::from_utf8_lossy(&o.stderr));
     }
-    let merged = granular(&["merge", parts.to_str().unwrap()]);
-    let last = |o: &std::process::Output| String::from_utf8_lossy(&o.stderr).trim().lines().last().unwrap_or_default().to_string();
-    println!("single: {}\nmerged: {}", last(&single), last(&merged));
+    let merged = granular(&["merge", parts.to_str().unwrap(), "--json"]);
+    let err = |o: &std::process::Output| String::from_utf8_lossy(&o.stderr).trim().to_string();
+    println!("single: {}\nmerged: {}", err(&single), err(&merged));
+    // The same stop (the lowest replica that stopped, its numbers), the same status,
+    // and the same partial report on the snapshots every replica reached.
     assert_eq!(merged.status.code(), Some(3));
-    // Both name the lowest replica that stopped, with the same words.
-    let why = |s: String| s.split_once("replica").map(|(_, w)| w.to_string()).unwrap_or(s);
-    assert_eq!(why(last(&merged)), why(last(&single)));
+    assert_eq!(err(&merged), err(&single));
+    let (a, b): (serde_json::Value, serde_json::Value) = (serde_json::from_slice(&single.stdout).unwrap(), serde_json::from_slice(&merged.stdout).unwrap());
+    assert_eq!(run_fields(&a), run_fields(&b));
+    assert_eq!(a["diagnostics"]["warnings"], b["diagnostics"]["warnings"]);
+    assert!(a["diagnostics"]["warnings"].to_string().contains("stopped early"), "{}", a["diagnostics"]);
 }
 
 /// Replaces the header's field `key` value (up to the next comma) by `with`, and

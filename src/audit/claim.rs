@@ -69,8 +69,8 @@ pub struct CheckSpec {
     #[serde(default)]
     pub baseline: Option<Baseline>,
     /// A control: a case where the answer is known, run to show that the check can
-    /// pass. A control that does not pass makes the claim inconclusive, never
-    /// contradicted or supported.
+    /// pass. A control that does not pass makes each reading it belongs to
+    /// inconclusive, never contradicted or supported.
     #[serde(default)]
     pub control: bool,
     /// The readings (by name) this check belongs to; every reading by default.
@@ -228,11 +228,17 @@ pub fn load(file: &Path, budget: Budget) -> Result<Claim, InputError> {
         // One plan per distinct set of reading overrides, shared by the readings
         // that apply the same overrides.
         for r in readings.iter().filter(|r| check.readings.as_ref().is_none_or(|names| names.contains(&r.name))) {
-            // A reading cannot set what the check sweeps: the sweep would undo it.
+            // A reading cannot set what the check sets, sweeps or budgets: one of the
+            // two would silently win.
+            let key_of = |o: &String| o.split_once('=').map(|(k, _)| k.trim().to_string()).unwrap_or_default();
             if let Some(s) = &check.sweep {
-                if let Some(o) = r.set.iter().find(|o| o.split_once('=').is_some_and(|(k, _)| k.trim() == s.key)) {
+                if let Some(o) = r.set.iter().find(|o| key_of(o) == s.key) {
                     return Err(bad(&key("sweep.key"), format!("reading `{}` sets `{o}`, which this check sweeps", r.name)));
                 }
+            }
+            let own = check.set.iter().chain(check.baseline.iter().flat_map(|b| &b.set)).chain(&check.quick).chain(&check.full);
+            if let Some(o) = own.map(key_of).find(|k| r.set.iter().any(|x| key_of(x) == *k)) {
+                return Err(bad(&key("set"), format!("reading `{}` sets `{o}`, which this check (its set, baseline or budgets) sets too", r.name)));
             }
             match checks.iter_mut().find(|c| c.spec == i && c.set == r.set) {
                 Some(c) => c.readings.push(r.name.clone()),

@@ -76,8 +76,13 @@ pub fn write_figures(dir: &Path, audit: &mut Audit, claims: &[Claim], runs: &Run
             if reports.is_empty() {
                 continue;
             }
-            // Every figure names the model (dimension, convention) and the readings.
-            let context = format!("{}; {}", check.model, readings_phrase(&check.readings));
+            // Every figure names the model (dimension, convention) and the readings
+            // (of every check these runs serve: the distributions are drawn once).
+            let mut readings: Vec<String> = Vec::new();
+            for other in result.checks.iter().filter(|o| o.runs.iter().map(|r| r.run).eq(check.runs.iter().map(|r| r.run))) {
+                readings.extend(other.readings.iter().filter(|r| !readings.contains(r)).cloned().collect::<Vec<_>>());
+            }
+            let context = format!("{}; {}", check.model, readings_phrase(&readings));
             let title = |what: &str| format!("claim {} ({}), check {}: {what}\n{context}", result.claim, result.id, i + 1);
             if !shared {
                 distributions(&fig_dir, &stem, &title, &reports, &mut names)?;

@@ -42,8 +42,9 @@ pub struct ClaimResult {
     /// Every reading's verdict when they agree, else `depends on reading`.
     pub verdict: Verdict,
     /// The deciding value: of the first contradicted check, else the first
-    /// undecided one, else the supported value closest to its boundary (of the
-    /// first contradicted reading when the readings disagree).
+    /// undecided one, else the supported value closest to its boundary (when the
+    /// readings disagree: of the first contradicted reading, else the first
+    /// undecided one).
     pub measured: Option<f64>,
     pub stderr: Option<f64>,
     pub criterion: String,
@@ -265,12 +266,14 @@ fn decide(claim: &Claim, ids: &[Vec<usize>], runs: &Runs) -> ClaimResult {
     let wall_seconds = used.iter().filter_map(|&k| runs.report(k)).map(|r| r.wall_seconds).sum::<f64>() + 0.0;
     let readings: Vec<ReadingResult> = claim.readings.iter().map(|r| judge_reading(&r.name, &r.why, &r.checks, &checks)).collect();
     let verdict = Verdict::of_readings(readings.iter().map(|r| r.verdict));
-    // The claim's deciding value: the only reading's, else the first reading with
-    // the claim's verdict, else (readings disagree) the first contradicted one.
+    // The claim's deciding value: the first reading with the claim's verdict when
+    // they agree; when they disagree, the first contradicted one, else the first
+    // undecided, else the first lacking its model.
+    let order = [Verdict::Contradicted, Verdict::Inconclusive, Verdict::NotImplemented, Verdict::Supported];
     let shown = readings
         .iter()
         .find(|r| r.verdict == verdict)
-        .or_else(|| readings.iter().find(|r| r.verdict == Verdict::Contradicted))
+        .or_else(|| order.iter().find_map(|v| readings.iter().find(|r| r.verdict == *v)))
         .unwrap_or(&readings[0]);
     let deciding = if readings.len() > 1 { format!("reading \"{}\": {}", shown.name, shown.deciding) } else { shown.deciding.clone() };
     ClaimResult {
@@ -296,8 +299,10 @@ fn decide(claim: &Claim, ids: &[Vec<usize>], runs: &Runs) -> ClaimResult {
 fn judge_reading(name: &str, why: &str, members: &[usize], checks: &[CheckResult]) -> ReadingResult {
     let own: Vec<(usize, &CheckResult)> = members.iter().map(|&k| (k, &checks[k])).collect();
     let control_failed = own.iter().any(|(_, c)| c.control && c.verdict != Verdict::Supported);
+    // A missing model, in a check or a control, leaves the reading not implemented.
+    let missing = own.iter().any(|(_, c)| c.verdict == Verdict::NotImplemented);
     let verdict = match Verdict::all(own.iter().filter(|(_, c)| !c.control).map(|(_, c)| c.verdict)) {
-        Verdict::NotImplemented => Verdict::NotImplemented,
+        _ if missing => Verdict::NotImplemented,
         _ if control_failed => Verdict::Inconclusive,
         v => v,
     };

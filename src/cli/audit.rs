@@ -59,6 +59,9 @@ pub fn default_out(budget: Budget) -> PathBuf {
 /// the budget and a hash of the selected claim files' text.
 fn job(dir: &Path, budget: Budget, only: &[String], selected: &[Claim]) -> Result<Job, InputError> {
     let claims_dir = std::fs::canonicalize(dir).map_err(|e| InputError::new(dir.display().to_string(), "", format!("cannot resolve the claims directory: {e}")))?;
+    if claims_dir.to_str().is_none() || dir.to_str().is_none() {
+        return Err(InputError::new(dir.display().to_string(), "", "a part file records the claims directory as UTF-8: rename it"));
+    }
     Ok(Job::Audit { claims_dir, given: dir.display().to_string(), budget, only: only.to_vec(), claims: claims_hash(selected)? })
 }
 

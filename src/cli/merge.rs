@@ -31,15 +31,17 @@ pub fn execute(a: MergeArgs) -> Result<(), InputError> {
     let files = shard::part_files(&a.parts)?;
     let merged = shard::merge_parts(&files)?;
     let pool = thread_pool(a.threads)?;
-    let wall: f64 = merged.wall_seconds.iter().sum();
     match merged.job.clone() {
         Job::Run { scene: StoredScene(scene) } => {
-            let mut reports = pool.install(|| merged.reports(std::slice::from_ref(&scene)))?;
-            let report = reports.remove(0).map_err(|e| InputError::stopped("merge", e))?;
+            // As `granular run`: the report (partial after an early stop), then the stop.
+            let outcome = pool.install(|| merged.outcomes(std::slice::from_ref(&scene)))?.remove(0);
             if let Some(dir) = &a.out {
                 super::ensure_writable_dir(dir)?;
             }
-            super::run::write(&report, a.out.as_deref(), a.json)
+            if let Some(report) = &outcome.report {
+                super::run::write(report, a.out.as_deref(), a.json)?;
+            }
+            outcome.stopped.map_or(Ok(()), Err)
         }
         Job::Audit { claims_dir, given, budget, only, claims } => {
             // Read the claims by the path the shards were given when it still leads
@@ -49,10 +51,12 @@ pub fn execute(a: MergeArgs) -> Result<(), InputError> {
             if super::audit::claims_hash(&selected)? != claims {
                 return Err(InputError::new(claims_dir.display().to_string(), "", "the claim files changed since the parts were written: rerun the shards"));
             }
+            let elapsed = merged.elapsed_seconds;
             let reports = pool.install(|| merged.reports(&audit::scenes(&selected)))?;
-            let runs = Runs { reports };
-            // The audit's elapsed time is the shards' total run time plus the merge's.
-            let result = pool.install(|| audit::judge(&selected, budget, &given, &runs, wall + start.elapsed().as_secs_f64()));
+            // A run that stopped is recorded as its message, as in one process.
+            let runs = Runs { reports: reports.into_iter().map(|r| r.map_err(|e| e.to_string())).collect() };
+            // The audit's time: the shards' elapsed times summed, plus the merge's.
+            let result = pool.install(|| audit::judge(&selected, budget, &given, &runs, elapsed + start.elapsed().as_secs_f64()));
             let out = a.out.unwrap_or_else(|| super::audit::default_out(budget));
             super::audit::write(&out, a.json, result, &selected, &runs)
         }
@@ -60,14 +64,14 @@ pub fn execute(a: MergeArgs) -> Result<(), InputError> {
             let out = a.out.ok_or_else(|| InputError::new("--out", "", "a sweep's merge writes figures: give --out DIR"))?;
             let scenes: Vec<_> = scenes.into_iter().map(|s| s.0).collect();
             let reports = pool.install(|| merged.reports(&scenes))?;
-            let reports = reports.into_iter().collect::<Result<Vec<_>, _>>().map_err(|e| InputError::stopped("merge", e))?;
+            let reports = reports.into_iter().collect::<Result<Vec<_>, _>>()?;
             super::plot::write_figures(&out, &title, &labels, &reports)
         }
         Job::Converge { scene: StoredScene(scene), observable, rungs, ladder } => {
             let plans = converge::plan(&scene, &observable, rungs, &ladder)?;
             let scenes: Vec<_> = plans.iter().map(|p| p.scene.clone()).collect();
             let reports = pool.install(|| merged.reports(&scenes))?;
-            let reports = reports.into_iter().collect::<Result<Vec<_>, _>>().map_err(|e| InputError::stopped("merge", e))?;
+            let reports = reports.into_iter().collect::<Result<Vec<_>, _>>()?;
             super::converge::print(&converge::finish(&scene, &observable, &plans, &reports), a.json);
             Ok(())
         }

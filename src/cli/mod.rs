@@ -130,10 +130,11 @@ fn write_shard(job: Job, scenes: &[Scene], shard: Shard, out: Option<&Path>, thr
     let bar = LateBar::new(total);
     let part = pool.install(|| shard::run_shard(job, scenes, shard, &|cpp| bar.advance(cpp)));
     bar.finish();
+    let part = part?;
     let file = shard.file(out);
     part.write(&file)?;
-    let failed = part.states.iter().filter(|s| s.state.is_err()).count();
-    let wall: f64 = part.header.wall_seconds.iter().sum();
+    let failed = part.states.iter().filter(|s| s.stop.is_some()).count();
+    let wall = part.header.elapsed_seconds;
     println!(
         "wrote {}: shard {shard}, {} of {} units ({} scenes){}, {wall:.1} s",
         file.display(),
