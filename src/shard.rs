@@ -251,7 +251,9 @@ pub fn run_shard(job: Job, scenes: &[Scene], shard: Shard, progress: Progress<'_
         .map(|p| (p, units.iter().filter(|u| u.point == p).map(|u| u.replica).collect::<Vec<_>>()))
         .filter(|(_, r)| !r.is_empty())
         .collect();
-    let results: Vec<Result<(usize, f64, Vec<UnitState>), InputError>> = per_scene
+    // (point, wall seconds, the units' states) of each scene this shard runs.
+    type SceneShare = (usize, f64, Vec<UnitState>);
+    let results: Vec<Result<SceneShare, InputError>> = per_scene
         .par_iter()
         .map(|(point, replicas)| {
             let start = Instant::now();
