@@ -139,12 +139,16 @@ fn multiplicative_steady_temperature(scene: &Scene) -> Option<f64> {
 }
 
 /// What one replica hands back: its record, and why it stopped early, if it did.
-struct ReplicaResult {
-    recorder: Recorder,
-    counters: Counters,
-    digest: u64,
-    bytes_per_particle: usize,
-    stop: Option<Stop>,
+/// All the report needs of it, so it is also what a shard keeps of each unit
+/// (`shard.rs`): not the particles.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ReplicaResult {
+    pub replica: usize,
+    pub recorder: Recorder,
+    pub counters: Counters,
+    pub digest: u64,
+    pub bytes_per_particle: usize,
+    pub stop: Option<Stop>,
 }
 
 /// The state of one replica between two chunks of collisions: enough to continue it
@@ -168,64 +172,43 @@ pub struct Control<'a> {
     pub stop: &'a AtomicU8,
     pub save: &'a (dyn Fn(ReplicaState) + Sync),
     pub resume: Vec<ReplicaState>,
-    /// Run only these replicas (a shard's share, `shard.rs`): each hands its final
-    /// state to `save`, and the outcome has no report.
+    /// Run only these replicas (a shard's share, `shard.rs`): the outcome has their
+    /// results and no report.
     pub replicas: Option<Vec<usize>>,
-    /// Resumed replicas that had stopped early (a merge of shards): they are not
-    /// run on, and the run reports their stops as one process does.
-    pub stops: Vec<(usize, Stop)>,
 }
 
 impl<'a> Control<'a> {
     /// No periodic saves and no stop: `save` gets the final states, `resume` the
     /// states to continue from, `replicas` the share to run.
     pub fn quiet(stop: &'a AtomicU8, save: &'a (dyn Fn(ReplicaState) + Sync), resume: Vec<ReplicaState>, replicas: Option<Vec<usize>>) -> Self {
-        Control { every: Duration::from_secs(u64::MAX / 4), stop, save, resume, replicas, stops: Vec::new() }
+        Control { every: Duration::from_secs(u64::MAX / 4), stop, save, resume, replicas }
     }
 }
 
-/// Runs `replicas` of the scene to their end and returns their states, in the
-/// order given, each with why it stopped early if it did (its state is then the one
-/// at the stop). One shard's share of a sharded job: merged in replica order by
-/// [`report_from_states`], they give what one process gives, bit for bit.
-pub fn run_replicas(scene: &Scene, replicas: &[usize], progress: Progress<'_>) -> Result<Vec<(ReplicaState, Option<Stop>)>, InputError> {
-    let states = std::sync::Mutex::new(Vec::new());
-    let save = |s: ReplicaState| states.lock().expect("not poisoned").push(s);
+/// Runs `replicas` of the scene to their end (or their early stop) and returns
+/// their results, in the order given. One shard's share of a sharded job: merged
+/// in replica order by [`report_from_results`], they give what one process gives,
+/// bit for bit.
+pub fn run_replicas(scene: &Scene, replicas: &[usize], progress: Progress<'_>) -> Result<Vec<ReplicaResult>, InputError> {
     let stop = AtomicU8::new(0);
-    let control = Control::quiet(&stop, &save, Vec::new(), Some(replicas.to_vec()));
-    let outcome = execute(scene, progress, Some(&control))?;
-    let mut states = states.into_inner().expect("not poisoned");
-    states.sort_by_key(|s| replicas.iter().position(|&r| r == s.replica));
-    Ok(states
-        .into_iter()
-        .map(|s| {
-            let why = outcome.replica_stops.iter().find(|(r, _)| *r == s.replica).map(|(_, x)| x.clone());
-            (s, why)
-        })
-        .collect())
+    let control = Control::quiet(&stop, &|_| {}, Vec::new(), Some(replicas.to_vec()));
+    Ok(execute(scene, progress, Some(&control))?.results)
 }
 
-/// The outcome of a run from the states of all its replicas (as [`run_replicas`]
+/// The outcome of a run from the results of all its replicas (as [`run_replicas`]
 /// returns them, from any number of shards): the report and the stop of the run in
 /// one process, bit for bit, but for `wall_seconds`, given here, and the speed
 /// derived from it.
-pub fn report_from_states(scene: &Scene, states: Vec<(ReplicaState, Option<Stop>)>, wall_seconds: f64) -> Result<Outcome, InputError> {
-    let stops: Vec<(usize, Stop)> = states.iter().filter_map(|(s, x)| x.clone().map(|x| (s.replica, x))).collect();
-    let mut states: Vec<ReplicaState> = states.into_iter().map(|(s, _)| s).collect();
-    if let Some(r) = (0..scene.replicas).find(|r| !states.iter().any(|s| s.replica == *r && (s.next_snapshot > scene.sampling.samples || stops.iter().any(|(x, _)| x == r)))) {
-        return Err(InputError::new("merge", "", format!("replica {r} of {:?} has not finished", scene.name)));
+pub fn report_from_results(scene: &Scene, mut results: Vec<ReplicaResult>, wall_seconds: f64) -> Result<Outcome, InputError> {
+    results.sort_by_key(|r| r.replica);
+    if results.len() != scene.replicas || results.iter().enumerate().any(|(k, r)| r.replica != k) {
+        return Err(InputError::new("merge", "", format!("the replicas of {:?} are not 0 … {} once each", scene.name, scene.replicas - 1)));
     }
-    // A stopped replica is summarised as it stood: nothing more is run.
-    for s in states.iter_mut() {
-        s.next_snapshot = s.next_snapshot.max(scene.sampling.samples + 1);
-    }
-    let stop = AtomicU8::new(0);
-    let mut control = Control::quiet(&stop, &|_| {}, states, None);
-    control.stops = stops;
-    let mut outcome = execute(scene, &|_| {}, Some(&control))?;
+    let units = Units::of(scene);
+    let reduced = units.reduce(scene)?;
+    let mut outcome = conclude(&reduced, results, wall_seconds);
     if let Some(report) = outcome.report.as_mut() {
-        report.wall_seconds = wall_seconds;
-        report.diagnostics.collisions_per_second = if wall_seconds > 0.0 { report.collisions as f64 / wall_seconds } else { 0.0 };
+        units.restore(report, scene);
     }
     Ok(outcome)
 }
@@ -236,9 +219,8 @@ pub fn report_from_states(scene: &Scene, states: Vec<(ReplicaState, Option<Stop>
 pub struct Outcome {
     pub report: Option<Report>,
     pub stopped: Option<InputError>,
-    /// Every replica that stopped early, in replica order, and why (a shard's share
-    /// keeps them all for the merge).
-    pub replica_stops: Vec<(usize, Stop)>,
+    /// A shard's share (`Control::replicas`): its replicas' results, no report.
+    pub results: Vec<ReplicaResult>,
 }
 
 fn run_model<R, F, const D: usize>(scene: &Scene, rule: R, forcing: F, progress: Progress<'_>, control: Option<&Control<'_>>) -> Result<Outcome, InputError>
@@ -278,27 +260,26 @@ where
                     (engine, recorder, 0)
                 }
             };
-            let mut result = run_replica(scene, replica, engine, recorder, next, progress, control);
-            // A merged replica that had stopped in its shard stops here too.
-            if let Some((_, why)) = control.and_then(|c| c.stops.iter().find(|(r, _)| *r == replica)) {
-                result.stop = Some(why.clone());
-            }
-            Ok(result)
+            Ok(run_replica(scene, replica, engine, recorder, next, progress, control))
         })
         .collect();
     let results = results.into_iter().collect::<Result<Vec<_>, _>>()?;
-    let replica_stops: Vec<(usize, Stop)> = results.iter().zip(&wanted).filter_map(|(r, &replica)| r.stop.clone().map(|s| (replica, s))).collect();
-    let stopped = replica_stops.first().map(|(replica, s)| stop_error(scene, *replica, s));
     if control.is_some_and(|c| c.replicas.is_some()) {
-        // A shard's share: the states (final, or at the stop) went to `save`; the
-        // report is the merge's.
-        return Ok(Outcome { report: None, stopped, replica_stops });
+        // A shard's share: the merge makes the report.
+        return Ok(Outcome { report: None, stopped: None, results });
     }
+    Ok(conclude(scene, results, start.elapsed().as_secs_f64()))
+}
+
+/// The report of all replicas (in replica order) and, if some stopped early, the
+/// lowest one's stop with what was measured before it.
+fn conclude(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> Outcome {
+    let stopped = results.iter().find_map(|r| r.stop.as_ref().map(|s| stop_error(scene, r.replica, s)));
     if stopped.is_none() {
-        return Ok(Outcome { report: Some(summarise(scene, results, start.elapsed().as_secs_f64())), stopped: None, replica_stops });
+        return Outcome { report: Some(summarise(scene, results, wall_seconds)), stopped: None, results: Vec::new() };
     }
-    let report = stopped_report(scene, results, start.elapsed().as_secs_f64());
-    Ok(Outcome { stopped: stopped.map(|e| stop_suffix(e, report.is_none())), report, replica_stops })
+    let report = stopped_report(scene, results, wall_seconds);
+    Outcome { stopped: stopped.map(|e| stop_suffix(e, report.is_none())), report, results: Vec::new() }
 }
 
 /// What was measured before a stop: every replica cut to the snapshots all of them
@@ -453,13 +434,11 @@ where
         recorder.record(&engine.snapshot());
         k += 1;
     }
-    // The final state; a shard's share also hands over the state at a stop (not an
-    // interruption, saved above), which the merge needs for the partial report.
-    let shard = control.is_some_and(|c| c.replicas.is_some()) && !matches!(stop, Some(Stop::Interrupted(_)));
-    if let Some(c) = control.filter(|_| stop.is_none() || shard) {
+    if let (Some(c), None) = (control, &stop) {
         (c.save)(ReplicaState { replica, engine: engine.checkpoint(), recorder: recorder.clone(), next_snapshot: k });
     }
     ReplicaResult {
+        replica,
         counters: engine.counters(),
         digest: engine.digest(),
         bytes_per_particle: engine.bytes_per_particle(),

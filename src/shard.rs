@@ -6,7 +6,7 @@
 //! granular does not schedule: `--shard K/N` runs shard K's units and writes one part
 //! file; `granular merge` checks that the parts belong to one job of this build,
 //! overlap nowhere and miss nothing, rebuilds every scene's report from the units'
-//! final states ([`crate::run::report_from_states`]) and hands the reports to the
+//! results ([`crate::run::report_from_results`]) and hands the reports to the
 //! command. A unit draws the stream of (seed, replica) whichever shard runs it, so
 //! the merged report has the single process's digests, observables, errors and
 //! histograms; only wall times differ (the merged report gives the sum over shards).
@@ -16,13 +16,13 @@
 //! ```text
 //! "granular part\n"           magic, 14 bytes
 //! u64 header length, header   JSON: format, stream and crate versions, job, shard, scene keys, units, wall times
-//! u64 states length, states   bincode of Vec<UnitState> (f64 as raw bits: exact)
+//! u64 states length, states   bincode of Vec<UnitState>: each unit's record, counters, digest and stop (f64 as raw bits: exact)
 //! u64 FNV-1a 64 of every byte before it
 //! ```
 
 use crate::engine::checkpoint::Fnv;
 use crate::error::InputError;
-use crate::run::{self, Progress, ReplicaState};
+use crate::run::{self, Progress};
 use crate::scene::{ForcingSpec, Scene};
 use crate::studies::Budget;
 use rayon::prelude::*;
@@ -210,12 +210,12 @@ pub fn units_of(scenes: &[Scene], shard: Shard) -> Vec<Unit> {
     deal(scenes, shard.count).into_iter().filter(|&(_, k)| k == shard.index).map(|(u, _)| u).collect()
 }
 
-/// What one unit left: its final state, or its state when it stopped early and why.
+/// What one unit left: its replica's result (record, counters, digest, and why it
+/// stopped early if it did; not the particles, which the report does not need).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct UnitState {
     pub unit: Unit,
-    pub state: ReplicaState,
-    pub stop: Option<run::Stop>,
+    pub result: run::ReplicaResult,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -258,7 +258,7 @@ pub fn run_shard(job: Job, scenes: &[Scene], shard: Shard, progress: Progress<'_
         .map(|(point, replicas)| {
             let start = Instant::now();
             let states = run::run_replicas(&scenes[*point], replicas, progress)?;
-            let states = states.into_iter().map(|(s, stop)| UnitState { unit: Unit { point: *point, replica: s.replica }, state: s, stop }).collect();
+            let states = states.into_iter().map(|r| UnitState { unit: Unit { point: *point, replica: r.replica }, result: r }).collect();
             Ok((*point, start.elapsed().as_secs_f64(), states))
         })
         .collect();
@@ -337,7 +337,7 @@ impl Part {
         let listed: Vec<Unit> = states.iter().map(|s| s.unit).collect();
         let consistent = listed == header.units
             && header.wall_seconds.len() == header.scenes.len()
-            && states.iter().all(|s| s.state.replica == s.unit.replica)
+            && states.iter().all(|s| s.result.replica == s.unit.replica)
             && header.scenes.iter().all(|k| k.replicas <= crate::scene::MAX_REPLICAS)
             && header.units.iter().all(|u| u.point < header.scenes.len() && u.replica < header.scenes[u.point].replicas);
         if !consistent {
@@ -390,7 +390,7 @@ pub fn part_files(args: &[PathBuf]) -> Result<Vec<PathBuf>, InputError> {
 pub struct Merged {
     pub job: Job,
     pub scenes: Vec<SceneKey>,
-    pub states: Vec<Vec<(ReplicaState, Option<run::Stop>)>>,
+    pub states: Vec<Vec<run::ReplicaResult>>,
     pub wall_seconds: Vec<f64>,
     /// The sum of the shards' elapsed times.
     pub elapsed_seconds: f64,
@@ -458,7 +458,7 @@ pub fn merge_parts(files: &[PathBuf]) -> Result<Merged, InputError> {
             format!("missing units: {}; the parts given are shards {} of the job: {rerun}", missing.join("; "), have.join(", ")),
         ));
     }
-    let states = owner.into_iter().map(|v| v.into_iter().flatten().map(|(_, u)| (u.state, u.stop)).collect()).collect();
+    let states = owner.into_iter().map(|v| v.into_iter().flatten().map(|(_, u)| u.result).collect()).collect();
     let elapsed_seconds = parts.iter().map(|(_, p)| p.header.elapsed_seconds).sum();
     Ok(Merged { job: first.header.job.clone(), scenes, states, wall_seconds, elapsed_seconds })
 }
@@ -485,7 +485,7 @@ impl Merged {
             .par_iter()
             .zip(self.states.into_par_iter())
             .zip(self.wall_seconds.into_par_iter())
-            .map(|((scene, states), wall)| run::report_from_states(scene, states, wall))
+            .map(|((scene, results), wall)| run::report_from_results(scene, results, wall))
             .collect()
     }
 

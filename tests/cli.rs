@@ -377,3 +377,15 @@ fn bad_input_exits_2_with_a_clear_message() {
         }
     }
 }
+
+/// Degenerate histograms (one, two or three bins) still give a report: found by
+/// tests/hostile_input.rs (a one-bin histogram indexed the bin left of c = 0).
+#[test]
+fn tiny_histograms_run() {
+    for scene in ["scenes/multiplicative-2d.toml", "scenes/rrc-correlated.toml", "scenes/thermostat-1d.toml"] {
+        for bins in ["1", "2", "3"] {
+            let o = granular(&["run", scene, "--set", &format!("sampling.bins={bins}"), "--set", "replicas=2", "--set", "particles=400", "--set", "sampling.samples=20"]);
+            assert!(o.status.success(), "{scene} with {bins} bins: {}", String::from_utf8_lossy(&o.stderr));
+        }
+    }
+}

@@ -133,7 +133,7 @@ fn write_shard(job: Job, scenes: &[Scene], shard: Shard, out: Option<&Path>, thr
     let part = part?;
     let file = shard.file(out);
     part.write(&file)?;
-    let failed = part.states.iter().filter(|s| s.stop.is_some()).count();
+    let failed = part.states.iter().filter(|s| s.result.stop.is_some()).count();
     let wall = part.header.elapsed_seconds;
     println!(
         "wrote {}: shard {shard}, {} of {} units ({} scenes){}, {wall:.1} s",

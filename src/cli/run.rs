@@ -161,7 +161,6 @@ fn run_command(
         save: &save,
         resume: resume_states,
         replicas: None,
-        stops: Vec::new(),
     };
     let total = s.replicas as f64 * (s.sampling.warmup + s.sampling.samples as f64 * s.sampling.interval);
     let bar = LateBar::new(total);

@@ -240,7 +240,8 @@ pub fn central_density(h: &Histogram) -> f64 {
     }
     let n = h.density.len();
     if x.len() < 3 {
-        return 0.5 * (h.density[n / 2 - 1] + h.density[n / 2]);
+        // The two bins beside c = 0 (the one bin of a one-bin histogram).
+        return if n < 2 { h.density.first().copied().unwrap_or(0.0) } else { 0.5 * (h.density[n / 2 - 1] + h.density[n / 2]) };
     }
     libm::exp(linear_fit(&x, &y, &s, 0.0).c0)
 }
