@@ -4,10 +4,10 @@
 //! property: no panic, exit status 0 or 2 (3 for a valid scene whose run cannot go
 //! on), on 2 a single line naming the file, and no file written.
 //!
-//! quickcheck draws the seed of each case; a failure prints it, and
-//! `mutate(text, seed)` rebuilds the same file from it.
+//! The 400 cases are drawn from a fixed stream, so CI is deterministic; set
+//! GRANULAR_FUZZ_SEED to another number to explore other mutants. A failure prints
+//! the case's seed, and `mutate(text, seed)` rebuilds the same file from it.
 
-use quickcheck::{QuickCheck, TestResult};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::path::{Path, PathBuf};
@@ -163,13 +163,15 @@ fn case(seed: u64, pick: usize) -> Result<(), String> {
 
 #[test]
 fn mutated_scenes_and_claims_never_panic() {
-    fn property(seed: u64, pick: usize) -> TestResult {
-        match case(seed, pick) {
-            Ok(()) => TestResult::passed(),
-            Err(e) => TestResult::error(e),
+    let stream = std::env::var("GRANULAR_FUZZ_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(20261216u64);
+    println!("cases from GRANULAR_FUZZ_SEED = {stream}");
+    let mut rng = ChaCha8Rng::seed_from_u64(stream);
+    for _ in 0..400 {
+        let (seed, pick) = (rng.random::<u64>(), rng.random::<u64>() as usize);
+        if let Err(e) = case(seed, pick) {
+            panic!("{e}");
         }
     }
-    QuickCheck::new().tests(400).max_tests(400).quickcheck(property as fn(u64, usize) -> TestResult);
     let tally = TALLY.lock().unwrap();
     println!("(command, exit status) → cases: {tally:?}");
     // Both outcomes must occur, or the mutations test nothing.
