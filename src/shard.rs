@@ -192,12 +192,14 @@ pub fn deal(scenes: &[Scene], count: usize) -> Vec<(Unit, usize)> {
     let mut units: Vec<(Unit, f64)> =
         scenes.iter().enumerate().flat_map(|(point, s)| (0..s.replicas).map(move |replica| (Unit { point, replica }, unit_cost(s)))).collect();
     units.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-    let mut load = vec![0.0f64; count];
+    // The least-loaded shard, lowest index first: a min-heap of (load, shard). Loads
+    // are finite and ≥ 0, so their bit patterns order as the values do.
+    let mut heap: std::collections::BinaryHeap<std::cmp::Reverse<(u64, usize)>> = (0..count).map(|k| std::cmp::Reverse((0f64.to_bits(), k))).collect();
     let mut dealt: Vec<(Unit, usize)> = units
         .into_iter()
         .map(|(u, cost)| {
-            let k = (0..count).min_by(|&a, &b| load[a].total_cmp(&load[b]).then(a.cmp(&b))).expect("at least one shard");
-            load[k] += cost;
+            let std::cmp::Reverse((load, k)) = heap.pop().expect("at least one shard");
+            heap.push(std::cmp::Reverse(((f64::from_bits(load) + cost).to_bits(), k)));
             (u, k)
         })
         .collect();
