@@ -10,6 +10,8 @@
 //! u64 FNV-1a 64 of every byte before it
 //! ```
 //!
+//! Part files of sharded jobs use the same framing ([`frame`], [`unframe`]).
+//!
 //! A file is written whole to a temporary and renamed (`output::write_atomic`), so a
 //! crash leaves the previous checkpoint intact. Reading refuses, with one line
 //! naming the file, a wrong magic, a bad checksum (truncated or altered), another
@@ -26,6 +28,51 @@ const MAGIC: &[u8; 20] = b"granular checkpoint\n";
 
 /// Version of this file layout.
 pub const FORMAT: u32 = 1;
+
+/// The framing shared by checkpoints and part files (`shard.rs`): magic bytes, then
+/// the header and the states, each after its u64 length, then the FNV-1a 64 of all
+/// bytes before it.
+pub fn frame(magic: &[u8], header: &[u8], states: &[u8]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(magic.len() + 24 + header.len() + states.len());
+    out.extend_from_slice(magic);
+    for section in [header, states] {
+        out.extend_from_slice(&(section.len() as u64).to_le_bytes());
+        out.extend_from_slice(section);
+    }
+    let mut h = Fnv::new();
+    h.bytes(&out);
+    out.extend_from_slice(&h.0.to_le_bytes());
+    out
+}
+
+/// The header and states sections of a framed file, checked: magic, checksum,
+/// section lengths, nothing after the last section. `what` names the kind of file
+/// and `remedy` what to do about a corrupted one, in the one-line errors.
+pub fn unframe<'a>(bytes: &'a [u8], magic: &[u8], source: &str, what: &str, remedy: &str) -> Result<(&'a [u8], &'a [u8]), InputError> {
+    let bad = |why: String| InputError::new(source, "", why);
+    if bytes.len() < magic.len() + 24 || &bytes[..magic.len()] != magic {
+        return Err(bad(format!("not a granular {what} (wrong magic bytes or too short)")));
+    }
+    let (body, sum) = bytes.split_at(bytes.len() - 8);
+    let mut h = Fnv::new();
+    h.bytes(body);
+    if h.0.to_le_bytes() != sum {
+        return Err(bad(format!("checksum mismatch: the file is truncated or corrupted; {remedy}")));
+    }
+    let mut at = magic.len();
+    let mut section = || -> Result<&'a [u8], InputError> {
+        let len = body.get(at..at + 8).map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes")) as usize);
+        let slice = len.and_then(|len| body.get(at + 8..(at + 8).checked_add(len)?));
+        let slice = slice.ok_or_else(|| bad("inconsistent section lengths".into()))?;
+        at += 8 + slice.len();
+        Ok(slice)
+    };
+    let (header, states) = (section()?, section()?);
+    if at != body.len() {
+        return Err(bad("bytes after the last section".into()));
+    }
+    Ok((header, states))
+}
 
 #[derive(Serialize, Deserialize)]
 struct Header {
@@ -55,39 +102,14 @@ impl RunCheckpoint {
         };
         let header = serde_json::to_vec(&header).expect("a scene serialises");
         let states = bincode::serialize(&self.replicas).expect("replica states serialise");
-        let mut out = Vec::with_capacity(MAGIC.len() + 24 + header.len() + states.len());
-        out.extend_from_slice(MAGIC);
-        for part in [&header, &states] {
-            out.extend_from_slice(&(part.len() as u64).to_le_bytes());
-            out.extend_from_slice(part);
-        }
-        let mut h = Fnv::new();
-        h.bytes(&out);
-        out.extend_from_slice(&h.0.to_le_bytes());
-        out
+        frame(MAGIC, &header, &states)
     }
 
     /// Parses a checkpoint; `source` names the file in errors.
     pub fn from_bytes(bytes: &[u8], source: &str) -> Result<Self, InputError> {
         let bad = |why: String| InputError::new(source, "", why);
-        if bytes.len() < MAGIC.len() + 24 || &bytes[..MAGIC.len()] != MAGIC {
-            return Err(bad("not a granular checkpoint (wrong magic bytes or too short)".into()));
-        }
-        let (body, sum) = bytes.split_at(bytes.len() - 8);
-        let mut h = Fnv::new();
-        h.bytes(body);
-        if h.0.to_le_bytes() != sum {
-            return Err(bad("checksum mismatch: the file is truncated or corrupted; resume from an intact copy or start again".into()));
-        }
-        let mut at = MAGIC.len();
-        let mut part = || -> Result<&[u8], InputError> {
-            let len = body.get(at..at + 8).map(|b| u64::from_le_bytes(b.try_into().unwrap()) as usize);
-            let slice = len.and_then(|len| body.get(at + 8..(at + 8).checked_add(len)?));
-            let slice = slice.ok_or_else(|| bad("inconsistent section lengths".into()))?;
-            at += 8 + slice.len();
-            Ok(slice)
-        };
-        let header: Header = serde_json::from_slice(part()?).map_err(|e| bad(format!("unreadable header: {e}")))?;
+        let (header, states) = unframe(bytes, MAGIC, source, "checkpoint", "resume from an intact copy or start again")?;
+        let header: Header = serde_json::from_slice(header).map_err(|e| bad(format!("unreadable header: {e}")))?;
         if header.format != FORMAT || header.stream_version != crate::rng::STREAM_VERSION {
             return Err(bad(format!(
                 "written by a build with file format {} and random-stream version {} (granular {}); this build has {FORMAT} and {}: resuming would not reproduce the run",
@@ -97,7 +119,7 @@ impl RunCheckpoint {
                 crate::rng::STREAM_VERSION
             )));
         }
-        let replicas: Vec<ReplicaState> = bincode::deserialize(part()?).map_err(|e| bad(format!("unreadable replica states: {e}")))?;
+        let replicas: Vec<ReplicaState> = bincode::deserialize(states).map_err(|e| bad(format!("unreadable replica states: {e}")))?;
         let mut scene = header.scene;
         scene.base_dir = header.base_dir.into();
         scene.validate(source)?;

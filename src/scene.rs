@@ -592,6 +592,11 @@ impl Scene {
         (cpp * self.particles as f64 / 2.0).ceil() as u64
     }
 
+    /// Collisions per particle of one replica: warm-up and sampled window.
+    pub fn collisions_per_particle(&self) -> f64 {
+        self.sampling.warmup + self.sampling.samples as f64 * self.sampling.interval
+    }
+
     /// Total accepted collisions per replica.
     pub fn total_collisions(&self) -> u64 {
         self.snapshot_target(self.sampling.samples)

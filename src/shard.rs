@@ -11,7 +11,8 @@
 //! the merged report has the single process's digests, observables, errors and
 //! histograms; only wall times differ (the merged report gives the sum over shards).
 //!
-//! Part file layout (integers little-endian), as a checkpoint's:
+//! Part file layout (integers little-endian), framed as a checkpoint
+//! (`checkpoint_file::frame`):
 //!
 //! ```text
 //! "granular part\n"           magic, 14 bytes
@@ -176,7 +177,7 @@ pub struct Unit {
 /// the model's cost per collision (benches/collisions.rs: multiplicative driving
 /// about 5× white noise; spins about 1.2×): what the deal balances.
 pub fn unit_cost(scene: &Scene) -> f64 {
-    let per_particle = scene.sampling.warmup + scene.sampling.samples as f64 * scene.sampling.interval;
+    let per_particle = scene.collisions_per_particle();
     let model = match scene.forcing {
         ForcingSpec::Multiplicative { .. } => 5.0,
         _ if scene.collision.has_spin() => 1.2,
@@ -289,39 +290,14 @@ impl Part {
     pub fn to_bytes(&self) -> Vec<u8> {
         let header = serde_json::to_vec(&self.header).expect("a header serialises");
         let states = bincode::serialize(&self.states).expect("unit states serialise");
-        let mut out = Vec::with_capacity(MAGIC.len() + 24 + header.len() + states.len());
-        out.extend_from_slice(MAGIC);
-        for part in [&header, &states] {
-            out.extend_from_slice(&(part.len() as u64).to_le_bytes());
-            out.extend_from_slice(part);
-        }
-        let mut h = Fnv::new();
-        h.bytes(&out);
-        out.extend_from_slice(&h.0.to_le_bytes());
-        out
+        crate::checkpoint_file::frame(MAGIC, &header, &states)
     }
 
     /// Parses a part file; `source` names it in errors.
     pub fn from_bytes(bytes: &[u8], source: &str) -> Result<Self, InputError> {
         let bad = |why: String| InputError::new(source, "", why);
-        if bytes.len() < MAGIC.len() + 24 || &bytes[..MAGIC.len()] != MAGIC {
-            return Err(bad("not a granular part file (wrong magic bytes or too short)".into()));
-        }
-        let (body, sum) = bytes.split_at(bytes.len() - 8);
-        let mut h = Fnv::new();
-        h.bytes(body);
-        if h.0.to_le_bytes() != sum {
-            return Err(bad("checksum mismatch: the part is truncated or corrupted; rerun its shard".into()));
-        }
-        let mut at = MAGIC.len();
-        let mut section = || -> Result<&[u8], InputError> {
-            let len = body.get(at..at + 8).map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes")) as usize);
-            let slice = len.and_then(|len| body.get(at + 8..(at + 8).checked_add(len)?));
-            let slice = slice.ok_or_else(|| bad("inconsistent section lengths".into()))?;
-            at += 8 + slice.len();
-            Ok(slice)
-        };
-        let header: Header = serde_json::from_slice(section()?).map_err(|e| bad(format!("unreadable header: {e}")))?;
+        let (header, states) = crate::checkpoint_file::unframe(bytes, MAGIC, source, "part file", "rerun its shard")?;
+        let header: Header = serde_json::from_slice(header).map_err(|e| bad(format!("unreadable header: {e}")))?;
         if header.format != FORMAT || header.stream_version != crate::rng::STREAM_VERSION || header.crate_version != env!("CARGO_PKG_VERSION") {
             return Err(bad(format!(
                 "written by another build (part format {}, random-stream version {}, granular {}; this build: {FORMAT}, {}, {}): rerun its shard with this build",
@@ -332,10 +308,7 @@ impl Part {
                 env!("CARGO_PKG_VERSION")
             )));
         }
-        let states: Vec<UnitState> = bincode::deserialize(section()?).map_err(|e| bad(format!("unreadable unit states: {e}")))?;
-        if at != body.len() {
-            return Err(bad("bytes after the last section".into()));
-        }
+        let states: Vec<UnitState> = bincode::deserialize(states).map_err(|e| bad(format!("unreadable unit states: {e}")))?;
         let listed: Vec<Unit> = states.iter().map(|s| s.unit).collect();
         let consistent = listed == header.units
             && header.wall_seconds.len() == header.scenes.len()

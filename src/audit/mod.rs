@@ -135,7 +135,7 @@ impl Runs {
 
 /// Total collisions per particle of every replica of `scenes` (for a progress bar).
 pub fn work(claims: &[Claim]) -> f64 {
-    distinct_scenes(claims).0.iter().map(|s| s.replicas as f64 * (s.sampling.warmup + s.sampling.samples as f64 * s.sampling.interval)).sum()
+    distinct_scenes(claims).0.iter().map(|s| s.replicas as f64 * s.collisions_per_particle()).sum()
 }
 
 /// The distinct scenes of the claims, and for each claim, check and sweep point

@@ -85,6 +85,13 @@ pub fn main() -> ExitCode {
 struct SceneArgs {
     /// The scene file (TOML).
     scene: PathBuf,
+    #[command(flatten)]
+    overrides: Overrides,
+}
+
+/// The overrides every command that reads a scene takes.
+#[derive(Args, Clone)]
+struct Overrides {
     /// Override a key, e.g. --set collision.alpha=0.7 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
@@ -98,13 +105,14 @@ struct SceneArgs {
 
 impl SceneArgs {
     fn load(&self) -> Result<Scene, InputError> {
-        let mut overrides = self.set.clone();
-        if let Some(r) = self.replicas {
+        let o = &self.overrides;
+        let mut overrides = o.set.clone();
+        if let Some(r) = o.replicas {
             overrides.push(format!("replicas={r}"));
         }
         let mut scene = Scene::load(&self.scene, &overrides)?;
         // Set directly: TOML integers stop at 2^63 − 1, seeds do not.
-        if let Some(s) = self.seed {
+        if let Some(s) = o.seed {
             scene.seed = s;
         }
         Ok(scene)
@@ -126,7 +134,7 @@ fn write_shard(job: Job, scenes: &[Scene], shard: Shard, out: Option<&Path>, thr
     ensure_writable_dir(out)?;
     let pool = thread_pool(threads)?;
     let units = shard::units_of(scenes, shard);
-    let total: f64 = units.iter().map(|u| work(&scenes[u.point]) / scenes[u.point].replicas as f64).sum();
+    let total: f64 = units.iter().map(|u| scenes[u.point].collisions_per_particle()).sum();
     let bar = LateBar::new(total);
     let part = pool.install(|| shard::run_shard(job, scenes, shard, &|cpp| bar.advance(cpp)));
     bar.finish();
@@ -148,7 +156,7 @@ fn write_shard(job: Job, scenes: &[Scene], shard: Shard, out: Option<&Path>, thr
 
 /// Collisions per particle of every replica of a scene (for a progress bar).
 fn work(s: &Scene) -> f64 {
-    s.replicas as f64 * (s.sampling.warmup + s.sampling.samples as f64 * s.sampling.interval)
+    s.replicas as f64 * s.collisions_per_particle()
 }
 
 /// A pool of `threads` workers (all cores by default). Results do not depend on it.

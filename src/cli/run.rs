@@ -1,7 +1,7 @@
 //! `granular run`: a scene (or a checkpoint) to a report, with checkpoints and a
 //! clean stop on SIGINT/SIGTERM, or one shard of a sharded run.
 
-use super::{ensure_writable_dir, thread_pool, LateBar, SceneArgs, ShardArgs};
+use super::{ensure_writable_dir, thread_pool, LateBar, Overrides, SceneArgs, ShardArgs};
 use granular::report::Report;
 use granular::shard::{Job, StoredScene};
 use granular::{run, InputError};
@@ -14,15 +14,8 @@ pub struct RunArgs {
     /// The scene file (TOML); optional with --resume (the checkpoint holds it).
     #[arg(required_unless_present = "resume")]
     scene: Option<PathBuf>,
-    /// Override a key, e.g. --set collision.alpha=0.7 (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
-    /// Override the seed.
-    #[arg(long)]
-    seed: Option<u64>,
-    /// Override the number of replicas.
-    #[arg(long)]
-    replicas: Option<usize>,
+    #[command(flatten)]
+    overrides: Overrides,
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
@@ -49,7 +42,7 @@ pub struct RunArgs {
 }
 
 pub fn execute(a: RunArgs) -> Result<(), InputError> {
-    let args = a.scene.map(|scene| SceneArgs { scene, set: a.set, seed: a.seed, replicas: a.replicas });
+    let args = a.scene.map(|scene| SceneArgs { scene, overrides: a.overrides });
     if let Some(shard) = a.shard.shard {
         let scene = args.expect("clap: --shard conflicts with --resume, so a scene is given").load()?;
         return super::write_shard(Job::Run { scene: StoredScene(scene.clone()) }, &[scene], shard, a.out.as_deref(), a.threads);
@@ -162,7 +155,7 @@ fn run_command(
         resume: resume_states,
         replicas: None,
     };
-    let total = s.replicas as f64 * (s.sampling.warmup + s.sampling.samples as f64 * s.sampling.interval);
+    let total = super::work(&s);
     let bar = LateBar::new(total);
     bar.advance_silently(done_cpp);
     let outcome = pool.install(|| run::execute(&s, &|cpp| bar.advance(cpp), checkpoint.is_some().then_some(&control)));
