@@ -13,7 +13,7 @@ use rand_chacha::ChaCha8Rng;
 /// Version of the random stream and of what the engine draws from it: raise it with
 /// every change that alters a digest (CONTRIBUTING.md), so that checkpoints of an
 /// older build are refused instead of resumed into different numbers.
-pub const STREAM_VERSION: u32 = 2;
+pub const STREAM_VERSION: u32 = 3;
 
 /// The generator type of every replica.
 pub type Stream = ChaCha8Rng;

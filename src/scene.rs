@@ -252,7 +252,8 @@ pub enum ForcingSpec {
         rotational_strength: Option<f64>,
     },
     /// Multiplicative driving D(v) = D0|v|^(2δ) on the velocities (Itô), integrated
-    /// in sub-steps of `step` mean collision times (PHYSICS.md §5).
+    /// by sweeps of one weak Euler step every `step` mean collision times
+    /// (PHYSICS.md §5; `forcing::multiplicative`).
     Multiplicative {
         /// D0 > 0.
         strength: f64,

@@ -34,7 +34,7 @@ use std::time::Instant;
 const MAGIC: &[u8; 14] = b"granular part\n";
 
 /// Version of the part file layout.
-pub const FORMAT: u32 = 1;
+pub const FORMAT: u32 = 2;
 
 /// Shard K of N (K = 0 … N − 1, as Slurm's `$SLURM_ARRAY_TASK_ID` with `--array=0-(N−1)`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -83,6 +83,9 @@ pub enum Job {
     Sweep { title: String, labels: Vec<String>, scenes: Vec<StoredScene> },
     /// `granular converge`: the scene, the observable, the rungs and the ladder.
     Converge { scene: StoredScene, observable: String, rungs: usize, ladder: String },
+    /// `granular report`: round `round` of the study `which` at `budget` (a study
+    /// whose scenes depend on earlier results runs in rounds: `studies::lab`).
+    Report { which: String, budget: Budget, round: usize },
 }
 
 /// A scene with the directory its own files (μ tables) are relative to, which a
@@ -125,6 +128,7 @@ impl Job {
             Job::Converge { scene, observable, rungs, ladder } => {
                 serde_json::json!({ "converge": { "scene": scene.0, "observable": observable, "rungs": rungs, "ladder": ladder } })
             }
+            Job::Report { which, budget, round } => serde_json::json!({ "report": { "which": which, "budget": budget, "round": round } }),
         }
     }
 
@@ -138,6 +142,7 @@ impl Job {
             }
             Job::Sweep { title, .. } => format!("plot --sweep of {title}"),
             Job::Converge { scene, observable, ladder, .. } => format!("converge --observable {observable} --ladder {ladder} of {:?}", scene.0.name),
+            Job::Report { which, budget, round } => format!("report {which} --budget {}, round {round}", budget.name()),
         }
     }
 }
@@ -146,7 +151,7 @@ impl Job {
 /// applied, and the contents of a μ table it reads; not the directory it was read
 /// from, which may differ between the machines of a cluster), its seed, replica
 /// count and name.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct SceneKey {
     pub hash: String,
     pub seed: u64,
@@ -175,11 +180,12 @@ pub struct Unit {
 
 /// The expected cost of one replica of a scene, in particle updates weighted by
 /// the model's cost per collision (benches/collisions.rs: multiplicative driving
-/// about 5× white noise; spins about 1.2×): what the deal balances.
+/// 1 + 1.3·(0.02/step) × white noise, the sweeps costing in proportion to 1/step;
+/// spins about 1.2×): what the deal balances.
 pub fn unit_cost(scene: &Scene) -> f64 {
     let per_particle = scene.collisions_per_particle();
     let model = match scene.forcing {
-        ForcingSpec::Multiplicative { .. } => 5.0,
+        ForcingSpec::Multiplicative { step, .. } => 1.0 + 1.3 * 0.02 / step,
         _ if scene.collision.has_spin() => 1.2,
         _ => 1.0,
     };
@@ -287,6 +293,30 @@ pub fn run_shard(job: Job, scenes: &[Scene], shard: Shard, progress: Progress<'_
 }
 
 impl Part {
+    /// This part's file in `dir`: named after its shard, and its round for a report.
+    pub fn file_in(&self, dir: &Path) -> PathBuf {
+        let Shard { index, count } = self.header.shard;
+        match self.header.job {
+            Job::Report { round, .. } => dir.join(format!("part-round-{round:03}-{index:05}-of-{count:05}.granular")),
+            _ => self.header.shard.file(dir),
+        }
+    }
+
+    /// Whether the parts hold every unit of their job's scenes (the parts of one
+    /// job of this build; `merge_read` says what is wrong otherwise).
+    pub fn complete(parts: &[(String, Part)]) -> bool {
+        let Some((_, first)) = parts.first() else { return false };
+        let mut held: Vec<Vec<bool>> = first.header.scenes.iter().map(|k| vec![false; k.replicas]).collect();
+        for (_, p) in parts {
+            for u in &p.header.units {
+                if let Some(x) = held.get_mut(u.point).and_then(|v| v.get_mut(u.replica)) {
+                    *x = true;
+                }
+            }
+        }
+        held.iter().flatten().all(|x| *x)
+    }
+
     pub fn to_bytes(&self) -> Vec<u8> {
         let header = serde_json::to_vec(&self.header).expect("a header serialises");
         let states = bincode::serialize(&self.states).expect("unit states serialise");
@@ -360,6 +390,43 @@ pub fn part_files(args: &[PathBuf]) -> Result<Vec<PathBuf>, InputError> {
     Ok(files)
 }
 
+/// The part files in `dir` (`part-*.granular`, sorted; none if `dir` does not exist).
+pub fn parts_in(dir: &Path) -> Result<Vec<PathBuf>, InputError> {
+    let Ok(entries) = std::fs::read_dir(dir) else { return Ok(Vec::new()) };
+    let mut found: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("part-") && n.ends_with(".granular")))
+        .collect();
+    found.sort();
+    Ok(found)
+}
+
+/// The parts of one sharded report (study `which` at `budget`) by round, rounds
+/// 0 … m − 1 each non-empty. Errors name a part of another job, or a missing round.
+pub fn report_rounds(parts: Vec<(String, Part)>, which: &str, budget: Budget) -> Result<Vec<Vec<(String, Part)>>, InputError> {
+    let mut rounds: Vec<Vec<(String, Part)>> = Vec::new();
+    for (name, part) in parts {
+        let round = match &part.header.job {
+            Job::Report { which: w, budget: b, round } if w == which && *b == budget => *round,
+            other => {
+                return Err(InputError::new(
+                    name.as_str(),
+                    "",
+                    format!("a part of another job ({}), not of report {which} --budget {}: give each job a directory of its own", other.describe(), budget.name()),
+                ))
+            }
+        };
+        if rounds.len() <= round {
+            rounds.resize_with(round + 1, Vec::new);
+        }
+        rounds[round].push((name, part));
+    }
+    if let Some(r) = rounds.iter().position(|x| x.is_empty()) {
+        return Err(InputError::new("merge", "", format!("no part of round {r} of report {which}, but parts of round {}: rerun round {r}'s shards", rounds.len() - 1)));
+    }
+    Ok(rounds)
+}
+
 /// A merged job: its description and, for each scene, its final replica states
 /// (in replica order) and the summed wall time, or the reason it failed.
 pub struct Merged {
@@ -374,7 +441,16 @@ pub struct Merged {
 /// Reads the parts and checks that they make one whole job of this build: the
 /// same job and scenes, no unit twice, none missing. Errors name the files.
 pub fn merge_parts(files: &[PathBuf]) -> Result<Merged, InputError> {
-    let parts: Vec<(String, Part)> = files.iter().map(|f| Part::read(f).map(|p| (f.display().to_string(), p))).collect::<Result<_, _>>()?;
+    merge_read(read_parts(files)?)
+}
+
+/// Reads part files, each with its name.
+pub fn read_parts(files: &[PathBuf]) -> Result<Vec<(String, Part)>, InputError> {
+    files.iter().map(|f| Part::read(f).map(|p| (f.display().to_string(), p))).collect()
+}
+
+/// As [`merge_parts`], of parts already read (at least one).
+pub fn merge_read(parts: Vec<(String, Part)>) -> Result<Merged, InputError> {
     let (first_name, first) = &parts[0];
     for (name, p) in &parts[1..] {
         if p.header.job.identity() != first.header.job.identity() || p.header.scenes != first.header.scenes {

@@ -127,7 +127,7 @@ fn elastic_gas_with_noise_heats_as_2dt() {
     assert!(r.observables["energy_drift_rate"].mean > 0.0);
     // The slope of T(t) in independent single-replica runs, and the detection in a
     // run of them together (`studies::extreme::elastic_heating`).
-    let (m, se, expected, detected, _) = granular::studies::extreme::elastic_heating(granular::studies::Budget::Quick);
+    let (m, se, expected, detected, _) = granular::studies::extreme::elastic_heating(&mut here(), granular::studies::Budget::Quick).unwrap();
     assert!(detected, "the elastic gas was not reported as having no steady state");
     check("dT/dt of an elastic gas under white noise", m, se, expected, granular::studies::extreme::K, 0.0);
 }
@@ -211,7 +211,7 @@ fn two_and_three_particles() {
     let q3: f64 = (0..m).map(|k| libm::log(1.0 - c * (k as f64 + 0.5) / m as f64)).sum::<f64>() / m as f64;
     println!("pair decay d = 2: closed {:.9}, quadrature {q2:.9}; d = 3: closed {:.9}, quadrature {q3:.9}", pair_log_decay(alpha, 2), pair_log_decay(alpha, 3));
     assert!((pair_log_decay(alpha, 2) - q2).abs() < 1e-8 && (pair_log_decay(alpha, 3) - q3).abs() < 1e-8);
-    for (name, measured, stderr, expected, _) in small_systems(granular::studies::Budget::Quick) {
+    for (name, measured, stderr, expected, _) in small_systems(&mut here(), granular::studies::Budget::Quick).unwrap() {
         check(&name, measured, stderr, expected, granular::studies::extreme::K, 1e-12);
     }
 }
@@ -256,7 +256,12 @@ fn correlated_sampler_at_vanishing_speed() {
 /// the relaxation, and the drift warning says so.
 #[test]
 fn too_short_warmup_is_detected() {
-    let (tau, tau_se, expected, warned, _) = granular::studies::extreme::slow_relaxation(granular::studies::Budget::Quick, 1);
+    let (tau, tau_se, expected, warned, _) = granular::studies::extreme::slow_relaxation(&mut here(), granular::studies::Budget::Quick, 1).unwrap();
     println!("relaxation time {tau:.1} ± {tau_se:.1} collisions per particle (ODE {expected:.1})");
     assert!(warned, "the too-short warm-up went unnoticed");
+}
+
+/// The studies' runs, here.
+fn here() -> granular::studies::lab::Lab<'static> {
+    granular::studies::lab::Lab::here(&|_| {})
 }

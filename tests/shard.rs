@@ -1,5 +1,5 @@
-//! Sharded jobs as a user runs them: `--shard K/N` for run, audit, plot --sweep and
-//! converge, then `granular merge`, give exactly what one process gives (digests,
+//! Sharded jobs as a user runs them: `--shard K/N` for run, audit, plot --sweep,
+//! converge and report (in rounds), then `granular merge`, give exactly what one process gives (digests,
 //! observables, errors, histograms, verdicts; wall times aside), whatever N and
 //! thread count; a missing, duplicated, foreign, corrupted or other-build part is
 //! refused with exit 2 and a message naming the files; a stopped replica is
@@ -222,4 +222,118 @@ fn rewrite_header(bytes: &[u8], key: &str, with: &str) -> Vec<u8> {
     h.bytes(&out);
     out.extend_from_slice(&h.0.to_le_bytes());
     out
+}
+
+/// A study run in rounds (`studies::lab`), as `granular report --shard` and
+/// `granular merge` run it, gives what it gives in one process. The toy study has
+/// two stages: three independent scenes, then one whose α depends on their
+/// measured temperatures (as `report rrc` runs at the measured R*), and a piece of
+/// local work; it "writes" the digests and the temperatures it read.
+#[test]
+fn a_study_in_rounds_gives_the_single_process_result() {
+    use granular::shard::{self, Job, Part, Shard};
+    use granular::studies::lab::{self, Halt, Lab};
+    use granular::studies::{thermostat_scene, Budget};
+    use std::cell::RefCell;
+
+    let written = RefCell::new(String::new());
+    let tiny = |alpha: f64, seed: u64| {
+        let mut s = thermostat_scene(2, alpha, 200, 3, 10, seed);
+        s.sampling.warmup = 5.0;
+        s
+    };
+    let study = |lab: &mut Lab| -> Result<(), Halt> {
+        let first: Vec<_> = [(0.5, 1), (0.7, 2), (0.9, 3)].iter().map(|&(a, s)| tiny(a, s)).collect();
+        let reports = lab.runs(&first)?;
+        let t: f64 = reports.iter().map(|r| r.observables["temperature"].mean).sum();
+        // α of the second stage from the first stage's results: its scene exists
+        // only once they are known.
+        let alpha = 0.3 + 0.6 * (t.fract());
+        let second = lab.run(&tiny(alpha, 4))?;
+        let local = lab.local(|| 42)?;
+        lab.ready_to_write()?;
+        let mut w = written.borrow_mut();
+        w.clear();
+        for r in reports.iter().chain([&second]) {
+            w.push_str(&format!("{} {:?} {:.17e}\n", r.digest, r.replica_digests, r.observables["temperature"].mean));
+        }
+        w.push_str(&format!("α = {alpha:.17e}, local {local}\n"));
+        Ok(())
+    };
+
+    study(&mut Lab::here(&|_| {})).unwrap();
+    let single = written.borrow().clone();
+    for n in [1, 2, 5] {
+        let mut rounds: Vec<granular::shard::Merged> = Vec::new();
+        let mut parts_of_rounds = Vec::new();
+        loop {
+            let (_, wanted) = lab::replay_rounds(std::mem::take(&mut rounds), &study).unwrap();
+            if wanted.is_empty() {
+                break;
+            }
+            let round = parts_of_rounds.len();
+            let parts: Vec<(String, Part)> = (0..n)
+                .map(|k| {
+                    let job = Job::Report { which: "toy".into(), budget: Budget::Quick, round };
+                    let p = shard::run_shard(job, &wanted, Shard { index: k, count: n }, &|_| {}).unwrap();
+                    (format!("shard {k}"), p)
+                })
+                .collect();
+            assert!(Part::complete(&parts));
+            // A round without one of its shards is incomplete (when that shard has units).
+            if n > 1 && !parts[0].1.header.units.is_empty() {
+                assert!(!Part::complete(&parts[1..]));
+                assert!(shard::merge_read(parts[1..].to_vec()).is_err());
+            }
+            parts_of_rounds.push(parts);
+            rounds = parts_of_rounds.iter().map(|p| shard::merge_read(p.clone()).unwrap()).collect();
+        }
+        assert_eq!(parts_of_rounds.len(), 2, "two stages, two rounds");
+        let merged: Vec<_> = parts_of_rounds.iter().map(|p| shard::merge_read(p.clone()).unwrap()).collect();
+        let (known, wanted) = lab::replay_rounds(merged, &study).unwrap();
+        assert!(wanted.is_empty());
+        study(&mut Lab::replay(known, false)).unwrap();
+        assert_eq!(*written.borrow(), single, "N = {n}");
+        println!("N = {n}: two rounds, the single process's output:\n{single}");
+        // The rounds replayed out of order do not pass for the job.
+        let swapped: Vec<_> = parts_of_rounds.iter().rev().map(|p| shard::merge_read(p.clone()).unwrap()).collect();
+        assert!(lab::replay_rounds(swapped, &study).is_err());
+    }
+}
+
+/// `granular report rrc --shard K/N` in rounds (rrc runs at its measured R*, so it
+/// takes two), then `granular merge`: the report and figures of one process (the
+/// command line it names and its wall time aside). A round with a shard missing is
+/// refused, as is a merge before the last round; a shard after the last round does
+/// nothing.
+#[test]
+fn sharded_report_in_rounds_is_the_single_process_report() {
+    let dir = scratch("report");
+    let (single, parts, merged) = (dir.join("single"), dir.join("parts"), dir.join("merged"));
+    ok(&granular(&["report", "rrc", "--out", single.to_str().unwrap()]));
+    let shard = |k: usize| granular(&["report", "rrc", "--shard", &format!("{k}/2"), "--out", parts.to_str().unwrap(), "--threads", "1"]);
+    ok(&shard(0));
+    // Round 0 without shard 1: the merge names it.
+    let early = granular(&["merge", parts.to_str().unwrap(), "--out", merged.to_str().unwrap()]);
+    assert_eq!(early.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&early.stderr).contains("--shard 1/2"), "{}", String::from_utf8_lossy(&early.stderr));
+    ok(&shard(1));
+    // Round 0 complete, round 1 not run: the merge says so.
+    let between = granular(&["merge", parts.to_str().unwrap(), "--out", merged.to_str().unwrap()]);
+    assert_eq!(between.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&between.stderr).contains("round 1"), "{}", String::from_utf8_lossy(&between.stderr));
+    assert!(!merged.join("rrc.md").exists(), "no partial report");
+    ok(&shard(1));
+    ok(&shard(0));
+    assert!(ok(&shard(0)).contains("every scene has run (2 rounds)"));
+    ok(&granular(&["merge", parts.to_str().unwrap(), "--out", merged.to_str().unwrap()]));
+    let text = |d: &Path| -> String {
+        std::fs::read_to_string(d.join("rrc.md")).unwrap().lines().filter(|l| !l.starts_with("Regenerate with") && !l.starts_with("Total wall time")).collect::<Vec<_>>().join("\n")
+    };
+    assert_eq!(text(&merged), text(&single));
+    for figure in ["rrc-mu.svg", "rrc-pcx.svg", "rrc-pcx-linear.svg"] {
+        assert_eq!(std::fs::read(merged.join(figure)).unwrap(), std::fs::read(single.join(figure)).unwrap(), "{figure}");
+    }
+    let rounds: Vec<String> = std::fs::read_dir(&parts).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).filter(|n| n.ends_with(".granular")).collect();
+    assert_eq!(rounds.len(), 4, "two rounds of two parts: {rounds:?}");
 }

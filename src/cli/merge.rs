@@ -4,6 +4,7 @@
 use super::thread_pool;
 use granular::audit::{self, Runs};
 use granular::shard::{self, Job, StoredScene};
+use granular::studies::{self, lab, lab::Lab, Budget};
 use granular::{converge, InputError};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -29,8 +30,13 @@ pub struct MergeArgs {
 pub fn execute(a: MergeArgs) -> Result<(), InputError> {
     let start = Instant::now();
     let files = shard::part_files(&a.parts)?;
-    let merged = shard::merge_parts(&files)?;
+    let parts = shard::read_parts(&files)?;
     let pool = thread_pool(a.threads)?;
+    if let Job::Report { which, budget, .. } = &parts[0].1.header.job {
+        let (which, budget) = (which.clone(), *budget);
+        return pool.install(|| merge_report(parts, &which, budget, a.out.unwrap_or_else(|| PathBuf::from("verification/reports"))));
+    }
+    let merged = shard::merge_read(parts)?;
     match merged.job.clone() {
         Job::Run { scene: StoredScene(scene) } => {
             // As `granular run`: the report (partial after an early stop), then the stop.
@@ -67,6 +73,7 @@ pub fn execute(a: MergeArgs) -> Result<(), InputError> {
             let reports = reports.into_iter().collect::<Result<Vec<_>, _>>()?;
             super::plot::write_figures(&out, &title, &labels, &reports)
         }
+        Job::Report { .. } => unreachable!("merged above"),
         Job::Converge { scene: StoredScene(scene), observable, rungs, ladder } => {
             let plans = converge::plan(&scene, &observable, rungs, &ladder)?;
             let scenes: Vec<_> = plans.iter().map(|p| p.scene.clone()).collect();
@@ -76,4 +83,31 @@ pub fn execute(a: MergeArgs) -> Result<(), InputError> {
             Ok(())
         }
     }
+}
+
+/// A sharded report: every round complete, replayed in order; then the study
+/// written from the rounds' results (its local work done here), or, if the rounds
+/// so far leave scenes to run, exit 2 saying so.
+fn merge_report(parts: Vec<(String, shard::Part)>, which: &str, budget: Budget, out: PathBuf) -> Result<(), InputError> {
+    let rounds = shard::report_rounds(parts, which, budget)?;
+    let count = rounds.len();
+    let merged = rounds.into_iter().map(shard::merge_read).collect::<Result<Vec<_>, _>>()?;
+    let study = |lab: &mut Lab| studies::write_report(which, lab, budget, &out).map(|_| ());
+    let (known, wanted) = lab::replay_rounds(merged, &study)?;
+    if !wanted.is_empty() {
+        return Err(InputError::new(
+            "merge",
+            "",
+            format!(
+                "report {which}: rounds 0 … {} have run, and round {count} ({} scenes, which depend on their results) is still to run: run the shards again (the same `granular report {which} --budget {} --shard K/N --out DIR`), then merge",
+                count - 1,
+                wanted.len(),
+                budget.name()
+            ),
+        ));
+    }
+    let mut lab = Lab::replay(known, false);
+    let file = studies::write_report(which, &mut lab, budget, &out).map_err(|e| InputError::new("report", which, e.to_string()))?;
+    println!("wrote {}", out.join(file).display());
+    Ok(())
 }

@@ -139,7 +139,7 @@ fn write_shard(job: Job, scenes: &[Scene], shard: Shard, out: Option<&Path>, thr
     let part = pool.install(|| shard::run_shard(job, scenes, shard, &|cpp| bar.advance(cpp)));
     bar.finish();
     let part = part?;
-    let file = shard.file(out);
+    let file = part.file_in(out);
     part.write(&file)?;
     let failed = part.states.iter().filter(|s| s.result.stop.is_some()).count();
     let wall = part.header.elapsed_seconds;

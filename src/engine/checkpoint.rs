@@ -1,5 +1,5 @@
 //! The whole state of a replica as plain data: enough to resume it with identical
-//! bits (velocities, spins, clocks, majorant, scale, time, counters and the RNG's
+//! bits (velocities, spins, clocks, time of the last sweep, majorant, scale, time, counters and the RNG's
 //! seed, stream and word position), and the digest that identifies it.
 
 use super::{Counters, Engine, Particles, RestitutionLog};
@@ -15,6 +15,8 @@ pub struct Checkpoint {
     pub density: f64,
     pub rescale_band: f64,
     pub time: f64,
+    /// Time of the last sweep (swept forcings; 0 otherwise).
+    pub last_sweep: f64,
     pub log_scale: f64,
     pub g_max: f64,
     pub pending: Vec<(u32, u32)>,
@@ -45,6 +47,7 @@ where
             density: self.density,
             rescale_band: self.rescale_band,
             time: self.time,
+            last_sweep: self.last_sweep,
             log_scale: self.log_scale,
             g_max: self.g_max,
             pending: self.pending.to_vec(),
@@ -64,7 +67,7 @@ where
         let n = c.velocity.len() / D;
         let spin_len = <Dim<D> as Geometry>::spin_components(&Default::default()).len();
         let spins_ok = if R::HAS_SPIN { c.spin.len() == n * spin_len } else { c.spin.is_empty() };
-        let clocks_ok = if F::LAZY { c.clock.len() == n } else { c.clock.is_empty() };
+        let clocks_ok = if super::is_lazy(&forcing) { c.clock.len() == n } else { c.clock.is_empty() };
         let pair_ok = c.pending.len() == super::LOOKAHEAD
             && c.pending.iter().all(|&(i, j)| (i as usize) < n && (j as usize) < n && i != j);
         let log_ok = c.restitution.is_some() == R::LOGS_RESTITUTION;
@@ -90,6 +93,7 @@ where
             density: c.density,
             rescale_band: c.rescale_band,
             time: c.time,
+            last_sweep: c.last_sweep,
             log_scale: c.log_scale,
             g_max: c.g_max,
             pending: c.pending.clone().try_into().ok()?,
@@ -141,6 +145,9 @@ impl Checkpoint {
         }
         if c.injected != 0.0 {
             h.f64(c.injected);
+        }
+        if self.last_sweep != 0.0 {
+            h.f64(self.last_sweep);
         }
         if let Some(log) = &self.restitution {
             for x in log.alpha.iter().chain(&log.joint).chain(&log.hill_count) {

@@ -143,6 +143,8 @@ where
     rescale_band: f64,
     /// Physical time.
     time: f64,
+    /// Physical time of the last sweep (swept forcings only; 0 otherwise).
+    last_sweep: f64,
     /// ln(physical velocity / stored velocity): 0 unless F::SCALE_FREE. Kept as a
     /// logarithm so that a gas cooled by hundreds of decades stays representable.
     log_scale: f64,
@@ -210,7 +212,7 @@ where
                 *x *= factor;
             }
         }
-        let mut particles = Particles::new(velocity, R::HAS_SPIN, F::LAZY);
+        let mut particles = Particles::new(velocity, R::HAS_SPIN, is_lazy(&forcing));
         if R::HAS_SPIN {
             initial_spins::<D>(&mut particles.spin, config.initial_spin_variance, &mut rng::auxiliary_stream(&rng));
         }
@@ -228,6 +230,7 @@ where
             density: config.density,
             rescale_band: config.rescale_band,
             time: 0.0,
+            last_sweep: 0.0,
             log_scale: 0.0,
             g_max: 0.0,
             pending,
@@ -275,9 +278,9 @@ where
     /// Runs until `target` accepted collisions in total, or returns `Err(Frozen)` if
     /// no pair can collide any more (all relative velocities zero: rods at α = 0).
     /// No allocation. For forcings
-    /// that are not lazy the random stream consumed depends on where calls end (each
-    /// end draws the elapsed time), so bit-reproducibility holds for a fixed schedule
-    /// of calls, as the replica driver and checkpoints use.
+    /// that are neither lazy nor swept the random stream consumed depends on where
+    /// calls end (each end draws the elapsed time), so bit-reproducibility holds for
+    /// a fixed schedule of calls, as the replica driver and checkpoints use.
     pub fn run_collisions(&mut self, target: u64) -> Result<(), Frozen> {
         if self.g_max <= f64::MIN_POSITIVE {
             return Err(Frozen);
@@ -285,7 +288,11 @@ where
         let n = self.particles.len();
         let scale = libm::exp(self.log_scale);
         let rate_per_gmax = 0.5 * n as f64 * self.density * <Dim<D> as Geometry>::BETA * scale;
-        let Engine { rule, forcing, particles, rng, time, g_max, pending, counters, sum_v2, restitution, .. } = self;
+        let Engine { rule, forcing, particles, rng, time, last_sweep, g_max, pending, counters, sum_v2, restitution, .. } = self;
+        let lazy = is_lazy(forcing);
+        // A swept forcing: the next sweep is due at `next_sweep` (never otherwise).
+        let sweep_interval = if F::SWEPT { forcing.sweep_interval() } else { None };
+        let mut next_sweep = sweep_interval.map_or(f64::INFINITY, |h| *last_sweep + h);
         let inv_n = 1.0 / n as f64;
         let mut t = *time;
         let mut bound = *g_max;
@@ -309,6 +316,32 @@ where
             if rejections >= stall {
                 break;
             }
+            if F::SWEPT {
+                if let Some(h) = sweep_interval {
+                    t += rng::exponential(rng) * mean_wait;
+                    if t >= next_sweep {
+                        // No candidate before the sweep: the forcing's step, then a
+                        // new wait from the sweep at the new rate (exact: the
+                        // waits are memoryless).
+                        t = next_sweep;
+                        next_sweep = t + h;
+                        let sweep = forcing.sweep(&mut particles.velocity, h, rng);
+                        if R::NEEDS_MEAN_SQUARE {
+                            *sum_v2 += sweep.gain;
+                        }
+                        counters.injected += 0.5 * sweep.gain * scale2;
+                        if 4.0 * sweep.fastest > bound2 {
+                            bound = 2.0 * sweep.fastest.sqrt();
+                            bound2 = bound * bound;
+                            mean_wait = 1.0 / (rate_per_gmax * bound);
+                            if sweep.fastest > RENORMALISE_SPEED2 {
+                                break;
+                            }
+                        }
+                        continue;
+                    }
+                }
+            }
             let slot = &mut pending[candidates as usize % LOOKAHEAD];
             let (i, j) = (slot.0 as usize, slot.1 as usize);
             let (a, b) = rng::distinct_pair(rng, n as u32);
@@ -320,31 +353,19 @@ where
                 prefetch(&particles.spin[a]);
                 prefetch(&particles.spin[b]);
             }
-            if F::LAZY {
+            if F::LAZY && lazy {
                 prefetch(&particles.clock[a]);
                 prefetch(&particles.clock[b]);
                 t += rng::exponential(rng) * mean_wait;
                 let before = if R::NEEDS_MEAN_SQUARE || F::COUNTS_INJECTION { pair_square(particles, i, j) } else { 0.0 };
                 let (dt_i, dt_j) = (t - particles.clock[i], t - particles.clock[j]);
-                if F::INTERLEAVED {
-                    // i ≠ j: two disjoint elements of the velocity array.
-                    let (low, high) = particles.velocity.split_at_mut(i.max(j));
-                    let (first, second) = (&mut low[i.min(j)], &mut high[0]);
-                    let (vi, vj) = if i < j { (first, second) } else { (second, first) };
-                    forcing.advance_pair(vi, dt_i, vj, dt_j, rng);
-                    if R::HAS_SPIN {
-                        forcing.advance_spin(<Dim<D> as Geometry>::spin_components_mut(&mut particles.spin[i]), dt_i, rng);
-                        forcing.advance_spin(<Dim<D> as Geometry>::spin_components_mut(&mut particles.spin[j]), dt_j, rng);
-                    }
-                } else {
-                    forcing.advance(&mut particles.velocity[i], dt_i, rng);
-                    if R::HAS_SPIN {
-                        forcing.advance_spin(<Dim<D> as Geometry>::spin_components_mut(&mut particles.spin[i]), dt_i, rng);
-                    }
-                    forcing.advance(&mut particles.velocity[j], dt_j, rng);
-                    if R::HAS_SPIN {
-                        forcing.advance_spin(<Dim<D> as Geometry>::spin_components_mut(&mut particles.spin[j]), dt_j, rng);
-                    }
+                forcing.advance(&mut particles.velocity[i], dt_i, rng);
+                if R::HAS_SPIN {
+                    forcing.advance_spin(<Dim<D> as Geometry>::spin_components_mut(&mut particles.spin[i]), dt_i, rng);
+                }
+                forcing.advance(&mut particles.velocity[j], dt_j, rng);
+                if R::HAS_SPIN {
+                    forcing.advance_spin(<Dim<D> as Geometry>::spin_components_mut(&mut particles.spin[j]), dt_j, rng);
                 }
                 particles.clock[i] = t;
                 particles.clock[j] = t;
@@ -357,7 +378,7 @@ where
                         counters.injected += 0.5 * gain * scale2;
                     }
                 }
-            } else {
+            } else if !F::SWEPT || sweep_interval.is_none() {
                 untimed += 1;
             }
             let (vi, vj) = (&particles.velocity[i], &particles.velocity[j]);
@@ -423,6 +444,9 @@ where
             t += rng::gamma(rng, untimed as f64) * mean_wait;
         }
         *time = t;
+        if let Some(h) = sweep_interval {
+            *last_sweep = next_sweep - h;
+        }
         *g_max = bound;
         counters.candidates = candidates;
         counters.collisions = collisions;
@@ -432,7 +456,22 @@ where
 
     /// Brings every particle of a lazily forced run up to the present time.
     pub fn synchronise(&mut self) {
-        if !F::LAZY {
+        if F::SWEPT && self.forcing.sweep_interval().is_some() {
+            // The elapsed part of the sweep interval, as a shorter step; the next
+            // sweep is due one interval from now.
+            let dt = self.time - self.last_sweep;
+            if dt > 0.0 {
+                let sweep = self.forcing.sweep(&mut self.particles.velocity, dt, &mut self.rng);
+                if R::NEEDS_MEAN_SQUARE {
+                    self.sum_v2 += sweep.gain;
+                }
+                self.counters.injected += 0.5 * sweep.gain * libm::exp(2.0 * self.log_scale);
+                self.g_max = self.g_max.max(2.0 * sweep.fastest.sqrt());
+            }
+            self.last_sweep = self.time;
+            return;
+        }
+        if !is_lazy(&self.forcing) {
             return;
         }
         let t = self.time;
@@ -457,9 +496,11 @@ where
     /// rounding of stored velocities relative to their spread), renormalise a
     /// scale-free run whose stored temperature has left the band, and reset the
     /// majorant to 2 max|v − V| of the stored velocities (it lowers the bound as a
-    /// free gas cools). Without lazy forcing this bounds every pair's |g| at this
-    /// instant; with it the stored velocities are stale and no strict bound exists,
-    /// so an exceedance is possible: each is counted and raises the bound.
+    /// free gas cools). Without lazy forcing (free cooling, sweeps) this bounds every
+    /// pair's |g| at this instant and after (collisions and sweeps raise it as they
+    /// speed particles up); with it the stored velocities are stale and no strict
+    /// bound exists, so an exceedance is possible: each is counted and raises the
+    /// bound.
     pub fn maintain(&mut self) {
         let mean = mean_velocity(&self.particles.velocity);
         for v in self.particles.velocity.iter_mut() {
@@ -565,6 +606,11 @@ where
             }
         }
     }
+}
+
+/// Whether this forcing is integrated lazily (particles carry update clocks).
+fn is_lazy<F: Forcing>(forcing: &F) -> bool {
+    F::LAZY && !(F::SWEPT && forcing.sweep_interval().is_some())
 }
 
 /// |v_i|² + |v_j|².

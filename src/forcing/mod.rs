@@ -2,7 +2,9 @@
 //!
 //! A forcing with `LAZY = true` is integrated exactly and lazily: each particle
 //! keeps the time of its last update, and `advance` brings it from there to the
-//! present just before it takes part in a candidate collision or a snapshot.
+//! present just before it takes part in a candidate collision or a snapshot. A
+//! forcing with `SWEPT = true` may instead be integrated by sweeps over all
+//! particles at fixed intervals (see `Forcing::SWEPT`).
 
 pub mod multiplicative;
 pub mod none;
@@ -27,19 +29,25 @@ pub trait Forcing: Clone + Send + Sync {
     /// Advances one particle's velocity over an interval `dt` of physical time.
     fn advance<const D: usize>(&self, velocity: &mut [f64; D], dt: f64, rng: &mut Stream);
 
-    /// Advances the two particles of a candidate, `a` over `dt_a` then `b` over
-    /// `dt_b`, as two calls of `advance` do. A forcing whose integration is a chain
-    /// of dependent sub-steps (multiplicative) interleaves the two chains, which the
-    /// CPU then runs side by side; `INTERLEAVED` says the engine should call this
-    /// instead of `advance` twice.
-    #[inline(always)]
-    fn advance_pair<const D: usize>(&self, a: &mut [f64; D], dt_a: f64, b: &mut [f64; D], dt_b: f64, rng: &mut Stream) {
-        self.advance(a, dt_a, rng);
-        self.advance(b, dt_b, rng);
+    /// The forcing may be integrated by sweeps instead of lazily (multiplicative
+    /// driving): every `sweep_interval` of physical time the engine gives every
+    /// particle one step of `sweep`, and candidates between two sweeps see the
+    /// velocities of the last one (a splitting of collisions and forcing). Only then
+    /// does the engine compile the sweep branch into its loop.
+    const SWEPT: bool = false;
+
+    /// The sweep interval in physical time, or `None` when this instance is
+    /// integrated lazily with `advance` (multiplicative driving at δ = 0, where the
+    /// lazy update is exact). Used only when `SWEPT`.
+    fn sweep_interval(&self) -> Option<f64> {
+        None
     }
 
-    /// Whether the engine advances candidates with `advance_pair` (see there).
-    const INTERLEAVED: bool = false;
+    /// One step of length `dt` for every particle, in index order (used only when
+    /// `sweep_interval` is `Some`).
+    fn sweep<const D: usize>(&self, _velocity: &mut [[f64; D]], _dt: f64, _rng: &mut Stream) -> Sweep {
+        Sweep::default()
+    }
 
     /// Advances one particle's reduced spin components over `dt` (rules with spins
     /// only; nothing for forcings that act on translations alone).
@@ -52,4 +60,13 @@ pub trait Forcing: Clone + Send + Sync {
     /// scale alone, so that a resumed run gets the same bits; `at_scale(0)` is
     /// `self` exactly.
     fn at_scale(&self, log_scale: f64) -> Self;
+}
+
+/// What a sweep changed, in stored units.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Sweep {
+    /// Σ(|v'|² − |v|²) over the particles.
+    pub gain: f64,
+    /// max |v'|² after the sweep.
+    pub fastest: f64,
 }

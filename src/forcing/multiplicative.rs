@@ -6,31 +6,40 @@
 //! d⟨|v|²⟩/dt = 2d·D0⟨|v|^(2δ)⟩, so the energy injected per particle per unit time is
 //! d·D0⟨|v|^(2δ)⟩.
 //!
-//! **Scheme.** Lazy, per particle, as the white noise: when a particle takes part in
-//! a candidate (or a snapshot), the interval Δt since its last update is covered by
-//! k = ⌈Δt/h⌉ equal sub-steps of Δt/k ≤ h of the simplified weak Euler scheme
-//! (Kloeden & Platen, *Numerical Solution of SDEs*, 1992, §14.1): each component
-//! v_a ← v_a ± √(2D0|v|^(2δ)Δt/k), the sign a fair coin (one random bit). Two-point
-//! increments have the mean, variance and third moment of a Gaussian one, which is
-//! all weak order 1 needs, and cost a bit instead of a Gaussian: at step = 0.02 there
-//! are about 2/step = 100 sub-steps per collision, so the cost of a sub-step is the
-//! cost of the scheme. |v|^δ comes from [`PowerTable`] (relative error < 2·10⁻⁹,
-//! far below the O(step) error). The
-//! sub-step h = `step`/ν is a fixed fraction of the mean time between two
-//! collisions of a particle, ν the Maxwellian collision frequency at the scene's
+//! **Scheme.** Sweeps (a splitting of collisions and forcing): every h of physical
+//! time every particle gets one step of the simplified weak Euler scheme (Kloeden &
+//! Platen, *Numerical Solution of SDEs*, 1992, §14.1), each component
+//! v_a ← v_a ± √(2D0|v|^(2δ)h), the sign a fair coin (one random bit); between two
+//! sweeps the collisions run event by event, exactly, on the velocities of the last
+//! sweep. Two-point increments have the mean, variance and third moment of a
+//! Gaussian one, which is all weak order 1 needs, and cost a bit instead of a
+//! Gaussian. The sub-step h = `step`/ν is a fixed fraction of the mean time between
+//! two collisions of a particle, ν the Maxwellian collision frequency at the scene's
 //! reference temperature ([`crate::theory::multiplicative_stationary_temperature`]
-//! for a steady state, the initial temperature otherwise). Why it is consistent:
-//! between collisions each particle obeys its own SDE, independent of the others,
-//! and the scheme converges weakly at order 1 for smooth coefficients with moments
-//! of all orders, so every observable carries an error O(h) (O(step)),
-//! which `granular converge --ladder step` measures and extrapolates to step → 0.
-//! Collisions happen at the touch times, where the particle is up to date, so the
-//! interleaving of collisions and noise is exact. At δ = 0 the amplitude is
-//! constant and the increment over Δt is drawn at once as the exact N(0, 2D0Δt):
-//! the scheme is then exact, and draws what `white-noise` draws.
+//! for a steady state, the initial temperature otherwise). |v|^δ comes from
+//! [`PowerTable`] (relative error < 2·10⁻⁹, far below the O(step) error).
 //!
-//! **The majorant.** Kicks move particles between the engine's majorant refreshes
-//! as white noise does; an exceedance is counted and raises the bound, as there.
+//! Why it is consistent: the generator of the process is the sum of the collision
+//! operator and the diffusion operator; alternating their exact flows over h (Lie
+//! splitting) is accurate to O(h) per unit time for observables of a smooth
+//! distribution, and replacing the diffusion's flow by one weak Euler step adds
+//! another O(h) (smooth coefficients with moments of all orders), so every
+//! observable carries an error O(h) = O(step), which `granular converge --ladder
+//! step` measures and extrapolates to step → 0. A snapshot between two sweeps first
+//! gives every particle the step of the elapsed part of h (a shorter Euler step), so
+//! all steps stay ≤ h.
+//!
+//! Why sweeps and not lazy per-particle sub-steps (this module's first scheme, the
+//! same order): at step = 0.02 there are 2/step = 100 particle steps per collision
+//! either way, but a particle's own sub-steps form one dependency chain
+//! (|v|² → |v|^δ → kick → |v|²), which runs at the latency of the chain, while a
+//! sweep's steps are independent and run at the CPU's throughput: 2–3× faster. It
+//! also keeps the majorant exact: every velocity is current between sweeps, and
+//! after each sweep the bound is raised to 2·max|v| (no exceedance is possible).
+//!
+//! At δ = 0 the amplitude is constant and the forcing is integrated lazily, as the
+//! white noise, with the exact N(0, 2D0Δt) increment over any Δt: the scheme is then
+//! exact, and draws what `white-noise` draws.
 //!
 //! **The tail** (derived here; PHYSICS.md §5 marks it unverified). For a fast
 //! particle the gain by diffusion balances the loss by collisions, whose rate grows
@@ -41,7 +50,8 @@
 //! 2δ ≥ 3 the injection D0 v^(2δ) outgrows the loss ∝ v³ at high speed: there is no
 //! steady state, and the engine reports the runaway instead of numbers.
 
-use super::Forcing;
+use super::{Forcing, Sweep};
+use crate::geometry::dot;
 use crate::rng::{self, Stream};
 use rand::RngCore;
 use std::sync::Arc;
@@ -64,113 +74,62 @@ impl Multiplicative {
     }
 }
 
-impl Multiplicative {
-    /// The k = ⌈Δt/h⌉ equal sub-steps covering Δt, and their kick scale √(2D0Δt/k).
-    #[inline(always)]
-    fn substeps(&self, dt: f64) -> (u64, f64) {
-        // ⌈Δt/h⌉ ≥ 1 without a call to `ceil` (not inlined on baseline x86-64).
-        let x = dt / self.substep;
-        let floor = x as u64;
-        let k = (floor + ((floor as f64) < x) as u64).max(1);
-        (k, (2.0 * self.strength * dt / k as f64).sqrt())
-    }
-
-    /// One sub-step: each component ± scale·|v|^δ, the sign a fair coin (the
-    /// two-point increment of the simplified weak Euler scheme; + for a set bit).
-    #[inline(always)]
-    fn substep_of<const D: usize>(&self, velocity: &mut [f64; D], scale: f64, bits: &mut Bits, rng: &mut Stream) {
-        let v2: f64 = velocity.iter().map(|x| x * x).sum();
-        let amplitude = scale * self.power.of(v2);
-        let signs = bits.take(D as u32, rng);
-        for (k, v) in velocity.iter_mut().enumerate() {
-            // A sign from a table, not a branch: a branch on a random bit
-            // mispredicts half the time.
-            *v += amplitude * SIGN[(signs >> k) as usize & 1];
-        }
-    }
-}
-
 /// −1 for a clear bit, +1 for a set one.
 const SIGN: [f64; 2] = [-1.0, 1.0];
 
-/// Random bits from whole 64-bit words of the stream, a few at a time.
-struct Bits {
-    word: u64,
-    left: u32,
-}
-
-impl Bits {
-    #[inline(always)]
-    fn new(rng: &mut Stream) -> Self {
-        Bits { word: rng.next_u64(), left: 64 }
-    }
-
-    /// `n` ≤ 64 fresh bits in the low bits of the result (a new word when fewer
-    /// than `n` are left; the rest of the old one is dropped).
-    #[inline(always)]
-    fn take(&mut self, n: u32, rng: &mut Stream) -> u64 {
-        if self.left < n {
-            self.word = rng.next_u64();
-            self.left = 64;
-        }
-        let out = self.word;
-        self.word = self.word.checked_shr(n).unwrap_or(0);
-        self.left -= n;
-        out
-    }
-}
+/// Partial sums of a sweep kept in this many lanes (particle k in lane k mod
+/// `LANES`, combined in a fixed order): independent chains of additions, the same
+/// bits on every platform.
+const LANES: usize = 4;
 
 impl Forcing for Multiplicative {
     const LAZY: bool = true;
+    const SWEPT: bool = true;
     const SCALE_FREE: bool = false;
     const COUNTS_INJECTION: bool = true;
 
+    /// δ = 0 only (δ > 0 is swept): the exact N(0, 2D0Δt) per component, the draws
+    /// of `white-noise`.
     #[inline(always)]
     fn advance<const D: usize>(&self, velocity: &mut [f64; D], dt: f64, rng: &mut Stream) {
+        debug_assert_eq!(self.delta, 0.0, "multiplicative driving at δ > 0 is swept");
         if dt <= 0.0 {
             return;
         }
-        if self.delta == 0.0 {
-            // The amplitude is constant: the exact N(0, 2D0Δt) at once (the draws of
-            // `white-noise`).
-            let amplitude = (2.0 * self.strength * dt).sqrt();
-            for v in velocity.iter_mut() {
-                *v += amplitude * rng::normal(rng);
-            }
-            return;
-        }
-        let (k, scale) = self.substeps(dt);
-        let mut bits = Bits::new(rng);
-        for _ in 0..k {
-            self.substep_of(velocity, scale, &mut bits, rng);
+        let amplitude = (2.0 * self.strength * dt).sqrt();
+        for v in velocity.iter_mut() {
+            *v += amplitude * rng::normal(rng);
         }
     }
 
-    const INTERLEAVED: bool = true;
+    fn sweep_interval(&self) -> Option<f64> {
+        (self.delta != 0.0).then_some(self.substep)
+    }
 
-    /// The two particles' sub-steps interleaved, one of each in turn while both
-    /// have some left: two independent dependency chains (|v|² → |v|^δ → kick) that
-    /// the CPU overlaps. The same scheme as `advance`, other draws. At δ = 0, the
-    /// exact increments of `advance` in its order (those of `white-noise`).
+    /// Each particle: v_a ← v_a ± √(2D0Δt)·|v|^δ with |v| before the kick (Itô), the
+    /// signs the bits of one 64-bit word per ⌊64/d⌋ particles, lowest bit first.
     #[inline(always)]
-    fn advance_pair<const D: usize>(&self, a: &mut [f64; D], dt_a: f64, b: &mut [f64; D], dt_b: f64, rng: &mut Stream) {
-        if self.delta == 0.0 || dt_a <= 0.0 || dt_b <= 0.0 {
-            self.advance(a, dt_a, rng);
-            self.advance(b, dt_b, rng);
-            return;
+    fn sweep<const D: usize>(&self, velocity: &mut [[f64; D]], dt: f64, rng: &mut Stream) -> Sweep {
+        let scale = (2.0 * self.strength * dt).sqrt();
+        let mut gain = [0.0; LANES];
+        let mut fastest = [0.0f64; LANES];
+        for chunk in velocity.chunks_mut(64 / D) {
+            let mut bits = rng.next_u64();
+            for (k, v) in chunk.iter_mut().enumerate() {
+                let before = dot(v, v);
+                let amplitude = scale * self.power.of(before);
+                for x in v.iter_mut() {
+                    // A sign from a table, not a branch: a branch on a random bit
+                    // mispredicts half the time.
+                    *x += amplitude * SIGN[(bits & 1) as usize];
+                    bits >>= 1;
+                }
+                let after = dot(v, v);
+                gain[k % LANES] += after - before;
+                fastest[k % LANES] = fastest[k % LANES].max(after);
+            }
         }
-        let ((ka, sa), (kb, sb)) = (self.substeps(dt_a), self.substeps(dt_b));
-        let mut bits = Bits::new(rng);
-        for _ in 0..ka.min(kb) {
-            self.substep_of(a, sa, &mut bits, rng);
-            self.substep_of(b, sb, &mut bits, rng);
-        }
-        for _ in ka.min(kb)..ka {
-            self.substep_of(a, sa, &mut bits, rng);
-        }
-        for _ in ka.min(kb)..kb {
-            self.substep_of(b, sb, &mut bits, rng);
-        }
+        Sweep { gain: (gain[0] + gain[1]) + (gain[2] + gain[3]), fastest: fastest[0].max(fastest[1]).max(fastest[2].max(fastest[3])) }
     }
 
     /// D0|v|^(2δ) has units of velocity²/time: in velocities divided by s the
@@ -232,48 +191,50 @@ mod tests {
     use super::*;
     use crate::rng::replica_stream;
 
-    /// δ → 0: the sub-stepped increment over Δt has variance 2D0Δt per component
-    /// whatever the number of sub-steps (5σ, stderr √(2/n) of the variance); 23
-    /// sub-steps at δ = 10⁻¹² (where |v|^δ = 1 to 10⁻¹¹).
+    /// One sweep from a fixed v: each component's increment has mean 0 and variance
+    /// 2D0|v|^(2δ)h (the amplitude from the velocity before the kick, Itô), so E|v|²
+    /// rises by exactly 2d·D0|v|^(2δ)h; the sweep's own gain and fastest speed are
+    /// those of its particles. Checked at 5σ in d = 1, 2, 3 (chunks of 64, 32, 21
+    /// particles per random word).
     #[test]
-    fn variance_at_small_delta() {
-        let f = Multiplicative::new(0.7, 1e-12, 0.013);
-        let (dt, n) = (0.3, 200_000);
-        let mut rng = replica_stream(12, 0);
-        let mut s = 0.0;
-        for _ in 0..n {
-            let mut v = [0.5; 1];
-            f.advance(&mut v, dt, &mut rng);
-            s += (v[0] - 0.5) * (v[0] - 0.5);
+    fn sweep_is_an_ito_step() {
+        fn one<const D: usize>(v0: [f64; D]) {
+            let (strength, delta, h, n) = (0.4, 0.6, 0.05, 300_000);
+            let f = Multiplicative::new(strength, delta, h);
+            let v2 = dot(&v0, &v0);
+            let variance = 2.0 * strength * libm::pow(v2, delta) * h;
+            let mut velocity = vec![v0; n];
+            let s = f.sweep(&mut velocity, h, &mut replica_stream(13, D as u64));
+            let gains: Vec<f64> = velocity.iter().map(|v| dot(v, v) - v2).collect();
+            let mean = gains.iter().sum::<f64>() / n as f64;
+            let se = (gains.iter().map(|g| (g - mean) * (g - mean)).sum::<f64>() / (n * n) as f64).sqrt();
+            let expect = D as f64 * variance;
+            println!("d = {D}: Itô gain {mean:.6} ± {se:.6} (expect {expect:.6})");
+            assert!((mean - expect).abs() < 5.0 * se);
+            // The same sum in another order: equal to rounding.
+            let scale = gains.iter().map(|g| g.abs()).sum::<f64>();
+            assert!((s.gain - mean * n as f64).abs() < 1e-12 * scale);
+            assert_eq!(s.fastest, velocity.iter().map(|v| dot(v, v)).fold(0.0, f64::max));
+            for c in 0..D {
+                let m = velocity.iter().map(|v| v[c] - v0[c]).sum::<f64>() / n as f64;
+                let var = velocity.iter().map(|v| (v[c] - v0[c]) * (v[c] - v0[c])).sum::<f64>() / n as f64;
+                // Two-point increments: the square is the variance, to the table's
+                // 2·10⁻⁹ (twice: |v|^δ is squared).
+                assert!((var - variance).abs() < 5e-9 * variance);
+                let se = (variance / n as f64).sqrt();
+                assert!(m.abs() < 5.0 * se, "d = {D}, component {c}: mean increment {m} ± {se}");
+            }
         }
-        let (got, expect) = (s / n as f64, 2.0 * 0.7 * dt);
-        let se = expect * (2.0 / n as f64).sqrt();
-        println!("δ = 1e-12, 23 sub-steps: increment variance {got:.5} (expect {expect:.5} ± {se:.5})");
-        assert!((got - expect).abs() < 5.0 * se);
+        one([1.3]);
+        one([1.3, -0.4]);
+        one([1.3, -0.4, 0.7]);
     }
 
-    /// One Itô sub-step from a fixed v raises E|v|² by exactly 2d·D0|v|^(2δ)h (the
-    /// amplitude is taken before the kick): checked at 5σ in 2D.
+    /// The forcing is swept exactly when δ > 0.
     #[test]
-    fn ito_mean_energy_gain() {
-        let f = Multiplicative::new(0.4, 0.6, 0.05);
-        let v0 = [1.3, -0.4];
-        let v2 = v0[0] * v0[0] + v0[1] * v0[1];
-        let expect = 2.0 * 2.0 * 0.4 * libm::pow(v2, 0.6) * 0.05;
-        let mut rng = replica_stream(13, 0);
-        let n = 400_000;
-        let (mut s, mut s2) = (0.0, 0.0);
-        for _ in 0..n {
-            let mut v = v0;
-            f.advance(&mut v, 0.05, &mut rng);
-            let gain = v[0] * v[0] + v[1] * v[1] - v2;
-            s += gain;
-            s2 += gain * gain;
-        }
-        let mean = s / n as f64;
-        let se = ((s2 / n as f64 - mean * mean) / n as f64).sqrt();
-        println!("Itô gain {mean:.6} ± {se:.6} (expect {expect:.6})");
-        assert!((mean - expect).abs() < 5.0 * se);
+    fn swept_unless_delta_is_zero() {
+        assert_eq!(Multiplicative::new(1.0, 0.6, 0.01).sweep_interval(), Some(0.01));
+        assert_eq!(Multiplicative::new(1.0, 0.0, 0.01).sweep_interval(), None);
     }
 
     /// The table against libm's pow over 40 decades and several p: relative error

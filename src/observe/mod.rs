@@ -232,6 +232,10 @@ impl Recorder {
         if let Some(t) = self.tails.as_mut() {
             t.velocity_count.truncate(len);
             t.velocity_log_sum.truncate(len);
+            if t.log.len() > len {
+                // The joint histogram kept is that of a later snapshot.
+                t.joint.clear();
+            }
             t.log.truncate(len);
         }
         if let Some(s) = self.spins.as_mut() {

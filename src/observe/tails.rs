@@ -25,8 +25,12 @@ pub struct TailRecorder {
     /// Per snapshot: counts of |c_x| > t and Σ ln(|c_x|/t), per velocity threshold.
     pub velocity_count: Vec<Vec<f64>>,
     pub velocity_log_sum: Vec<Vec<f64>>,
-    /// Per snapshot: the cumulative restitution log (random rules only).
+    /// Per snapshot: the cumulative restitution log without its joint (α, g̃)
+    /// histogram (random rules only).
     pub log: Vec<RestitutionLog>,
+    /// The joint histogram of the last snapshot recorded (empty for rules without
+    /// it, and after a truncation): read only at the end, and 70 KB a snapshot.
+    pub joint: Vec<u64>,
 }
 
 impl TailRecorder {
@@ -49,7 +53,8 @@ impl TailRecorder {
         self.velocity_count.push(count);
         self.velocity_log_sum.push(sum);
         if let Some(l) = log {
-            self.log.push(l.clone());
+            self.log.push(RestitutionLog { alpha: l.alpha.clone(), joint: Vec::new(), hill_count: l.hill_count.clone(), hill_log_sum: l.hill_log_sum.clone() });
+            self.joint.clone_from(&l.joint);
         }
     }
 }
@@ -205,13 +210,13 @@ pub struct Joint {
 }
 
 pub fn joint(recorders: &[Recorder]) -> Option<Joint> {
-    let last: Vec<&RestitutionLog> = recorders.iter().filter_map(|r| r.tails.as_ref()?.log.last()).collect();
-    if last.is_empty() || last[0].joint.is_empty() {
+    let last: Vec<&Vec<u64>> = recorders.iter().filter_map(|r| r.tails.as_ref().map(|t| &t.joint)).collect();
+    if last.is_empty() || last.iter().any(|j| j.is_empty()) {
         return None;
     }
     let width = rl::SPEED_BINS + 2;
     let counts = (1..=rl::ALPHA_BINS)
-        .map(|a| (1..=rl::SPEED_BINS).map(|g| last.iter().map(|l| l.joint[a * width + g]).sum()).collect())
+        .map(|a| (1..=rl::SPEED_BINS).map(|g| last.iter().map(|j| j[a * width + g]).sum()).collect())
         .collect();
     Some(Joint {
         alpha_edges: (1..=rl::ALPHA_BINS + 1).map(rl::RestitutionLog::alpha_edge).collect(),

@@ -4,7 +4,9 @@
 //! a steady state, and its wall time. tests/extreme.rs runs the same cases at the
 //! quick budget through the functions here.
 
+use super::lab::{Halt, Lab};
 use super::{built_in, Budget};
+use crate::scene::Scene;
 use crate::engine::{Engine, EngineConfig, RESCALE_BAND};
 use crate::observe::mean_and_stderr;
 use crate::report::Report;
@@ -66,35 +68,44 @@ fn size(budget: Budget) -> (usize, usize, usize) {
 /// α = 0 and 10⁻⁶ in d = 1, 2, 3, under white noise and in free cooling: the runs
 /// complete with clean numbers; under noise the energy balance (dissipation =
 /// dD(1 − 1/N), exact) holds; in free cooling the shape is that of a scaling state.
-pub fn totally_inelastic(budget: Budget) -> Vec<Case> {
+pub fn totally_inelastic(lab: &mut Lab, budget: Budget) -> Result<Vec<Case>, Halt> {
     let (n, r, samples) = size(budget);
     let mut cases = Vec::new();
+    let mut points = Vec::new();
     for alpha in [0.0, 1e-6] {
         for d in 1..=3 {
             for cooling in [false, true] {
-                let start = Instant::now();
                 let forcing = if cooling { "kind = \"none\"" } else { "kind = \"white-noise\"\nstrength = 1.0" };
-                let name = format!("α = {alpha:e}, d = {d}, {}", if cooling { "free cooling" } else { "white noise" });
-                let scene = super::try_built_in(d, &format!("rule = \"constant\"\nalpha = {alpha}"), forcing, n, r, samples, 900 + d as u64, 20.0);
-                let mut s = match scene {
-                    Ok(s) => s,
-                    Err(e) => {
-                        cases.push(Case {
-                            name,
-                            shows: "a scene without a dynamics is refused before it runs",
-                            measured: format!("refused (exit {}): {}", e.status, e.message),
-                            expected: "refused: rods at α = 0 stick after one collision".into(),
-                            pass: Some(e.status == 2 && d == 1 && cooling && alpha == 0.0),
-                            steady: "—".into(),
-                            wall_seconds: start.elapsed().as_secs_f64(),
-                        });
-                        continue;
+                let scene = super::try_built_in(d, &format!("rule = \"constant\"\nalpha = {alpha}"), forcing, n, r, samples, 900 + d as u64, 20.0).map(|mut s| {
+                    if !cooling {
+                        s.initial_temperature = None;
                     }
-                };
-                if !cooling {
-                    s.initial_temperature = None;
+                    s
+                });
+                points.push((alpha, d, cooling, scene));
+            }
+        }
+    }
+    let scenes: Vec<Scene> = points.iter().filter_map(|p| p.3.as_ref().ok().cloned()).collect();
+    let mut runs = lab.try_runs(&scenes)?.into_iter();
+    for (alpha, d, cooling, scene) in points {
+        {
+            {
+                let name = format!("α = {alpha:e}, d = {d}, {}", if cooling { "free cooling" } else { "white noise" });
+                if let Err(e) = scene {
+                    cases.push(Case {
+                        name,
+                        shows: "a scene without a dynamics is refused before it runs",
+                        measured: format!("refused (exit {}): {}", e.status, e.message),
+                        expected: "refused: rods at α = 0 stick after one collision".into(),
+                        pass: Some(e.status == 2 && d == 1 && cooling && alpha == 0.0),
+                        steady: "—".into(),
+                        wall_seconds: 0.0,
+                    });
+                    continue;
                 }
-                match run::try_run(&s, &|_| {}) {
+                let (result, wall_seconds) = runs.next().expect("one run per scene");
+                match result {
                     Ok(report) => {
                         let a2 = report.observables["a2"];
                         let (measured, expected, ok) = if cooling {
@@ -120,7 +131,7 @@ pub fn totally_inelastic(budget: Budget) -> Vec<Case> {
                             expected,
                             pass: ok,
                             steady: steady(&report),
-                            wall_seconds: start.elapsed().as_secs_f64(),
+                            wall_seconds,
                         });
                     }
                     Err(e) => cases.push(Case {
@@ -130,35 +141,43 @@ pub fn totally_inelastic(budget: Budget) -> Vec<Case> {
                         expected: "a completed run, or a frozen gas reported as such (rods at α = 0)".into(),
                         pass: Some(e.status == 3 && e.message.contains("froze") && alpha == 0.0),
                         steady: "no (frozen)".into(),
-                        wall_seconds: start.elapsed().as_secs_f64(),
+                        wall_seconds,
                     }),
                 }
             }
         }
     }
-    cases
+    Ok(cases)
 }
 
 /// α = 1 under white noise: nothing dissipates, T grows at exactly 2D(1 − 1/N) per
 /// unit time. The slope of each replica's T(t) (each replica run alone, so that
 /// the slopes are independent), K standard errors over replicas.
-pub fn elastic_heating(budget: Budget) -> (f64, f64, f64, bool, Case) {
+pub fn elastic_heating(lab: &mut Lab, budget: Budget) -> Result<(f64, f64, f64, bool, Case), Halt> {
     let (n, r, samples) = size(budget);
-    let start = Instant::now();
-    let mut slopes = Vec::new();
+    let start = lab.seconds();
     let mut detected = 0;
-    for k in 0..r.max(4) {
-        let mut s = built_in(2, "rule = \"constant\"\nalpha = 1.0", "kind = \"white-noise\"\nstrength = 1.0", n, 1, samples, 950 + k as u64, 5.0);
-        s.initial_temperature = Some(1.0);
-        let report = run::run(&s, &|_| {});
-        let tr = report.trajectory.as_ref().expect("every report has a trajectory");
-        let l = tr.time.len() - 1;
-        slopes.push((tr.temperature[l] - tr.temperature[0]) / (tr.time[l] - tr.time[0]));
-    }
+    let mut scenes: Vec<Scene> = (0..r.max(4))
+        .map(|k| {
+            let mut s = built_in(2, "rule = \"constant\"\nalpha = 1.0", "kind = \"white-noise\"\nstrength = 1.0", n, 1, samples, 950 + k as u64, 5.0);
+            s.initial_temperature = Some(1.0);
+            s
+        })
+        .collect();
     // The drift detection, on one run of all the replicas together.
     let mut together = built_in(2, "rule = \"constant\"\nalpha = 1.0", "kind = \"white-noise\"\nstrength = 1.0", n, r.max(4), samples, 949, 5.0);
     together.initial_temperature = Some(1.0);
-    let report_together = run::run(&together, &|_| {});
+    scenes.push(together);
+    let mut reports = lab.runs(&scenes)?;
+    let report_together = reports.pop().expect("the joint run");
+    let slopes: Vec<f64> = reports
+        .iter()
+        .map(|report| {
+            let tr = report.trajectory.as_ref().expect("every report has a trajectory");
+            let l = tr.time.len() - 1;
+            (tr.temperature[l] - tr.temperature[0]) / (tr.time[l] - tr.time[0])
+        })
+        .collect();
     detected += report_together.diagnostics.warnings.iter().any(|w| w.starts_with("no steady state") && w.contains("elastic")) as usize;
     let (m, se) = mean_and_stderr(&slopes);
     let expected = 2.0 * (1.0 - 1.0 / n as f64);
@@ -169,9 +188,9 @@ pub fn elastic_heating(budget: Budget) -> (f64, f64, f64, bool, Case) {
         expected: format!("2D(1 − 1/N) = {expected:.5}; no steady state reported, naming the elastic collisions"),
         pass: Some(pass(m, se, expected, 0.0) && detected == 1),
         steady: steady(&report_together),
-        wall_seconds: start.elapsed().as_secs_f64(),
+        wall_seconds: lab.seconds() - start,
     };
-    (m, se, expected, detected == 1, case)
+    Ok((m, se, expected, detected == 1, case))
 }
 
 /// T∞ + A·e^(−s/τ) fitted to (s, T) by least squares: τ by golden-section search,
@@ -218,7 +237,7 @@ fn exponential_fit(points: &[(f64, f64)], tau_guess: f64) -> (f64, f64) {
 /// d = 1 elastic collisions only exchange velocities, the shape relaxes far more
 /// slowly than T, and the T-only ODE is not expected to hold (reported, not checked).
 /// Then the same scene with a 20-collision warm-up: the drift warning must fire.
-pub fn slow_relaxation(budget: Budget, d: usize) -> (f64, f64, f64, bool, Vec<Case>) {
+pub fn slow_relaxation(lab: &mut Lab, budget: Budget, d: usize) -> Result<(f64, f64, f64, bool, Vec<Case>), Halt> {
     let alpha = 0.999;
     let kappa = theory::cooling_per_collision(alpha, d, 0.0);
     let tau = 2.0 / (3.0 * kappa);
@@ -226,17 +245,28 @@ pub fn slow_relaxation(budget: Budget, d: usize) -> (f64, f64, f64, bool, Vec<Ca
         Budget::Quick => (1_000, 4),
         Budget::Full => (4_000, 8),
     };
-    let start = Instant::now();
     let t_st = theory::stationary_temperature(1.0, alpha, d, 1.0, 0.0);
     let span = 8.0 * tau;
     let samples = (span / 2.0) as usize;
     let (mut fits, mut expected_fits) = (Vec::new(), Vec::new());
     let mut last = None;
-    for group in 0..4u64 {
-        let mut s = built_in(d, &format!("rule = \"constant\"\nalpha = {alpha}"), "kind = \"white-noise\"\nstrength = 1.0", n, r, samples, 970 + 10 * d as u64 + group, 0.0);
-        s.sampling.interval = 2.0;
-        s.initial_temperature = Some(4.0 * t_st);
-        let report = run::run(&s, &|_| {});
+    let mut scenes: Vec<Scene> = (0..4u64)
+        .map(|group| {
+            let mut s = built_in(d, &format!("rule = \"constant\"\nalpha = {alpha}"), "kind = \"white-noise\"\nstrength = 1.0", n, r, samples, 970 + 10 * d as u64 + group, 0.0);
+            s.sampling.interval = 2.0;
+            s.initial_temperature = Some(4.0 * t_st);
+            s
+        })
+        .collect();
+    let mut short = built_in(d, &format!("rule = \"constant\"\nalpha = {alpha}"), "kind = \"white-noise\"\nstrength = 1.0", n, r.min(4), 200, 971, 20.0);
+    short.initial_temperature = Some(4.0 * t_st);
+    scenes.push(short);
+    let mut runs = lab.try_runs(&scenes)?;
+    let (short_report, short_seconds) = runs.pop().expect("the short run");
+    let short_report = short_report.map_err(|e| Halt::Failed(e.to_string()))?;
+    let relax_seconds: f64 = runs.iter().map(|r| r.1).sum();
+    for (report, _) in runs {
+        let report = report.map_err(|e| Halt::Failed(e.to_string()))?;
         let tr = report.trajectory.as_ref().expect("every report has a trajectory");
         let late = &tr.temperature[3 * tr.temperature.len() / 4..];
         let t_late = late.iter().sum::<f64>() / late.len() as f64;
@@ -278,12 +308,8 @@ pub fn slow_relaxation(budget: Budget, d: usize) -> (f64, f64, f64, bool, Vec<Ca
         ),
         pass: checked.then(|| pass(m, se, e, 0.0)),
         steady: format!("relaxes from 4 T_st by design (then: {})", steady(&report)),
-        wall_seconds: start.elapsed().as_secs_f64(),
+        wall_seconds: relax_seconds,
     };
-    let start = Instant::now();
-    let mut short = built_in(d, &format!("rule = \"constant\"\nalpha = {alpha}"), "kind = \"white-noise\"\nstrength = 1.0", n, r.min(4), 200, 971, 20.0);
-    short.initial_temperature = Some(4.0 * t_st);
-    let short_report = run::run(&short, &|_| {});
     let warned = short_report.diagnostics.warnings.iter().any(|w| w.starts_with("no steady state") && w.contains("warmup"));
     let warm = Case {
         name: "the same with a warm-up of 20 collisions per particle".into(),
@@ -297,9 +323,9 @@ pub fn slow_relaxation(budget: Budget, d: usize) -> (f64, f64, f64, bool, Vec<Ca
         expected: "the drift warning names the warm-up".into(),
         pass: Some(warned),
         steady: steady(&short_report),
-        wall_seconds: start.elapsed().as_secs_f64(),
+        wall_seconds: short_seconds,
     };
-    (m, se, e, warned, vec![relax, warm])
+    Ok((m, se, e, warned, vec![relax, warm]))
 }
 
 /// The exact mean change of ln T per collision of a lone pair (N = 2, centre of
@@ -329,21 +355,30 @@ fn tiny(d: usize, collision: &str, forcing: &str, n: usize, replicas: usize, sam
     crate::scene::Scene::parse(&text, "built-in scene", &[]).expect("a valid small scene")
 }
 
+/// A small-system case: (name, measured, stderr, exact value, the case).
+pub type SmallSystem = (String, f64, f64, f64, Case);
+
 /// N = 2 in free cooling (the pair's exact decay of ln T per collision, d = 1, 2,
 /// 3) and N = 2, 3 under white noise (the exact balance dissipation = dD(1 − 1/N)).
-pub fn small_systems(budget: Budget) -> Vec<(String, f64, f64, f64, Case)> {
+pub fn small_systems(lab: &mut Lab, budget: Budget) -> Result<Vec<SmallSystem>, Halt> {
     let (replicas, samples) = match budget {
         Budget::Quick => (8, 2_000),
         Budget::Full => (64, 20_000),
     };
     let mut out = Vec::new();
     let alpha = 0.6;
+    let mut scenes: Vec<Scene> = (1..=3)
+        .map(|d| {
+            // Free cooling is limited to a decay of e^−600 (scene.rs, MAX_COOLING_DEPTH).
+            let cooling_samples = samples.min((0.9 * crate::scene::MAX_COOLING_DEPTH * d as f64 / (1.0 - alpha * alpha)) as usize - 10);
+            tiny(d, &format!("rule = \"constant\"\nalpha = {alpha}"), "kind = \"none\"", 2, replicas, cooling_samples, 990 + d as u64)
+        })
+        .collect();
+    let noisy = [(2, 1), (2, 3), (3, 1), (3, 3)];
+    scenes.extend(noisy.iter().map(|&(n, d)| tiny(d, "rule = \"constant\"\nalpha = 0.5", "kind = \"white-noise\"\nstrength = 1.0", n, replicas, samples, 995 + (n * d) as u64)));
+    let mut reports = lab.runs(&scenes)?.into_iter();
     for d in 1..=3 {
-        let start = Instant::now();
-        // Free cooling is limited to a decay of e^−600 (scene.rs, MAX_COOLING_DEPTH).
-        let cooling_samples = samples.min((0.9 * crate::scene::MAX_COOLING_DEPTH * d as f64 / (1.0 - alpha * alpha)) as usize - 10);
-        let s = tiny(d, &format!("rule = \"constant\"\nalpha = {alpha}"), "kind = \"none\"", 2, replicas, cooling_samples, 990 + d as u64);
-        let report = run::run(&s, &|_| {});
+        let report = reports.next().expect("one report per scene");
         let e = report.observables["energy_drift_rate"];
         let expected = pair_log_decay(alpha, d);
         let name = format!("N = 2, d = {d}, α = {alpha}, free cooling");
@@ -354,15 +389,13 @@ pub fn small_systems(budget: Budget) -> Vec<(String, f64, f64, f64, Case)> {
             expected: format!("{expected:.6} (exact)"),
             pass: Some(pass(e.mean, e.stderr, expected, 1e-12)),
             steady: steady(&report),
-            wall_seconds: start.elapsed().as_secs_f64(),
+            wall_seconds: report.wall_seconds,
         };
         out.push((name, e.mean, e.stderr, expected, case));
     }
-    for n in [2, 3] {
-        for d in [1, 3] {
-            let start = Instant::now();
-            let s = tiny(d, "rule = \"constant\"\nalpha = 0.5", "kind = \"white-noise\"\nstrength = 1.0", n, replicas, samples, 995 + (n * d) as u64);
-            let report = run::run(&s, &|_| {});
+    for (n, d) in noisy {
+        {
+            let report = reports.next().expect("one report per scene");
             let e = report.observables["dissipation_rate"];
             let expected = d as f64 * (1.0 - 1.0 / n as f64);
             let name = format!("N = {n}, d = {d}, α = 0.5, white noise");
@@ -373,12 +406,12 @@ pub fn small_systems(budget: Budget) -> Vec<(String, f64, f64, f64, Case)> {
                 expected: format!("dD(1 − 1/N) = {expected:.5} (exact)"),
                 pass: Some(pass(e.mean, e.stderr, expected, 0.0)),
                 steady: steady(&report),
-                wall_seconds: start.elapsed().as_secs_f64(),
+                wall_seconds: report.wall_seconds,
             };
             out.push((name, e.mean, e.stderr, expected, case));
         }
     }
-    out
+    Ok(out)
 }
 
 /// Memory per particle and time per collision from N = 10⁴ to N = 10⁷ (10⁶ at the
@@ -418,7 +451,7 @@ pub fn large_systems(budget: Budget) -> Vec<Case> {
 /// The laws that heat or barely dissipate: the correlated model at R = 10⁻³ and
 /// 10³ (far on both sides of R*), random μ uniform on [0, 2.5] (mass far above 1),
 /// in 1D free cooling and under 2D white noise.
-pub fn extreme_laws(budget: Budget) -> Vec<Case> {
+pub fn extreme_laws(lab: &mut Lab, budget: Budget) -> Result<Vec<Case>, Halt> {
     let (n, r, samples) = size(budget);
     let mut cases = Vec::new();
     let laws = [
@@ -426,13 +459,23 @@ pub fn extreme_laws(budget: Budget) -> Vec<Case> {
         ("correlated R = 10³", "rule = \"correlated\"\nalpha0 = 0.85\nR = 1e3"),
         ("random μ uniform on [0, 2.5]", "rule = \"random\"\nmu = { family = \"uniform\", lo = 0.0, hi = 2.5 }"),
     ];
-    for (label, rule) in laws {
-        for (d, forcing) in [(1, "kind = \"none\""), (2, "kind = \"white-noise\"\nstrength = 1.0")] {
-            let start = Instant::now();
-            let mut s = built_in(d, rule, forcing, n, r, samples / 2, 1100 + d as u64, 10.0);
-            s.sampling.c_max = 20.0;
+    let forcings = [(1, "kind = \"none\""), (2, "kind = \"white-noise\"\nstrength = 1.0")];
+    let scenes: Vec<Scene> = laws
+        .iter()
+        .flat_map(|(_, rule)| {
+            forcings.iter().map(move |(d, forcing)| {
+                let mut s = built_in(*d, rule, forcing, n, r, samples / 2, 1100 + *d as u64, 10.0);
+                s.sampling.c_max = 20.0;
+                s
+            })
+        })
+        .collect();
+    let mut runs = lab.try_runs(&scenes)?.into_iter();
+    for (label, _) in laws {
+        for (d, _) in forcings {
+            let (result, wall_seconds) = runs.next().expect("one run per scene");
             let name = format!("{label}, d = {d}, {}", if d == 1 { "free cooling" } else { "white noise" });
-            let (measured, steady_state) = match run::try_run(&s, &|_| {}) {
+            let (measured, steady_state) = match result {
                 Ok(report) => {
                     let drift = report.observables.get("energy_drift_rate").map(pm).unwrap_or_else(|| "—".into());
                     (format!("d ln T/dτ = {drift}, a2 = {}, acceptance {:.3}", pm(&report.observables["a2"]), report.diagnostics.acceptance), steady(&report))
@@ -446,11 +489,11 @@ pub fn extreme_laws(budget: Budget) -> Vec<Case> {
                 expected: "finite numbers; a drift where there is no steady state".into(),
                 pass: None,
                 steady: steady_state,
-                wall_seconds: start.elapsed().as_secs_f64(),
+                wall_seconds,
             });
         }
     }
-    cases
+    Ok(cases)
 }
 
 /// Forced majorant exceedances: the same 2D white-noise gas run with its majorant
@@ -557,9 +600,25 @@ fn table(md: &mut String, cases: &[Case]) {
     let _ = writeln!(md);
 }
 
-pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Result<(), String> {
+///
+/// The sections are asked for before any is used, so that a sharded job runs all
+/// their scenes in one round; the cases that are not scenes (the timings of one
+/// process, the engine-level exceedance experiment, the sampler's draws) run here,
+/// or in the merge of a sharded job.
+pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Halt> {
+    let start = lab.seconds();
+    let inelastic = totally_inelastic(lab, budget);
+    let heating = elastic_heating(lab, budget);
+    let relaxation: Vec<_> = [1, 2].into_iter().map(|d| slow_relaxation(lab, budget, d)).collect();
+    let small = small_systems(lab, budget);
+    let laws = extreme_laws(lab, budget);
+    let (inelastic, heating, small, laws) = (inelastic?, heating?, small?, laws?);
+    let relaxation = relaxation.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let large = lab.local(|| large_systems(budget))?;
+    let small_speeds = lab.local(|| correlated_small_speeds(1_000_000))?;
+    let exceedances = lab.local(|| vec![forced_exceedances(budget, 0.5).4, forced_exceedances(budget, 0.2).4])?;
+    lab.ready_to_write()?;
     std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
-    let start = Instant::now();
     let mut md = String::new();
     let _ = writeln!(md, "# Extreme cases\n");
     let _ = writeln!(md, "Regenerate with `cargo run --release -- report extreme --budget {} --out {}`. Checks allow {K} standard errors (replica scatter) and no allowance unless stated; \"—\" marks a case with nothing exact to compare with, reported for its numbers. tests/extreme.rs runs the same functions at the quick budget.\n", budget.name(), out.display());
@@ -573,30 +632,23 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
         table(md, &cases);
         all.extend(cases);
     };
-    progress("α = 0 and 10⁻⁶");
-    section(&mut md, "Totally inelastic and nearly so", "", totally_inelastic(budget));
-    progress("α = 1 with noise");
-    section(&mut md, "Elastic collisions under noise", "", vec![elastic_heating(budget).4]);
-    progress("α = 0.999, slow relaxation");
-    section(&mut md, "Slow relaxation", "", [1, 2].into_iter().flat_map(|d| slow_relaxation(budget, d).4).collect());
-    progress("N = 2, 3");
-    section(&mut md, "Two and three particles", "", small_systems(budget).into_iter().map(|x| x.4).collect());
-    progress("large N");
-    section(&mut md, "Large systems", "", large_systems(budget));
-    progress("laws without a steady state");
-    section(&mut md, "Laws that heat or barely dissipate", "", extreme_laws(budget));
+    section(&mut md, "Totally inelastic and nearly so", "", inelastic);
+    section(&mut md, "Elastic collisions under noise", "", vec![heating.4]);
+    section(&mut md, "Slow relaxation", "", relaxation.into_iter().flat_map(|x| x.4).collect());
+    section(&mut md, "Two and three particles", "", small.into_iter().map(|x| x.4).collect());
+    section(&mut md, "Large systems", "", large);
+    section(&mut md, "Laws that heat or barely dissipate", "", laws);
     let _ = writeln!(md, "The correlated sampler as g̃ → 0 (α·g̃ → |N(0, R/2)|, mean √(R/π), R = 2; 10⁶ draws each):\n");
     let _ = writeln!(md, "| g̃ | mean α·g̃ | expected |\n|---|---|---|");
-    for (g, m, se, e) in correlated_small_speeds(1_000_000) {
+    for (g, m, se, e) in small_speeds {
         let _ = writeln!(md, "| {g:e} | {m:.5} ± {se:.1e} | {e:.5} (g̃ → 0) |");
     }
     let _ = writeln!(md);
-    progress("forced majorant exceedances");
     section(
         &mut md,
         "Majorant exceedances",
         "Every shipped scene and every case above counts its exceedances in `diagnostics.majorant_exceedances`; with white noise the stale stored velocities make them possible but none occurred in the shipped goldens. Here they are forced by cutting the majorant at every maintenance, and their effect is measured against the exact run (each of T and a2 averaged over snapshots, errors from the replica scatter of both runs). tests/extreme.rs sets the shifts beside the first-order estimate rate × (worst |g|/g_max − 1) of the relative shift (each exceedance under-weights one collision by at most that factor: an estimate, not a bound).\n",
-        vec![forced_exceedances(budget, 0.5).4, forced_exceedances(budget, 0.2).4],
+        exceedances,
     );
     let failed: Vec<&str> = all.iter().filter(|c| c.pass == Some(false)).map(|c| c.name.as_str()).collect();
     let _ = writeln!(
@@ -606,7 +658,7 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
         all.iter().filter(|c| c.pass.is_some()).count(),
         failed.len(),
         if failed.is_empty() { String::new() } else { format!(": {}", failed.join("; ")) },
-        start.elapsed().as_secs_f64()
+        lab.seconds() - start
     );
-    crate::output::write_atomic(&out.join("extreme.md"), md.as_bytes()).map_err(|e| format!("{}: {e}", out.display()))
+    Ok(crate::output::write_atomic(&out.join("extreme.md"), md.as_bytes()).map_err(|e| format!("{}: {e}", out.display()))?)
 }

@@ -5,12 +5,30 @@
 
 pub mod extreme;
 pub mod figures;
+pub mod lab;
 pub mod plot;
 pub mod rough;
 pub mod rrc;
 pub mod thermostat;
 
 use crate::scene::Scene;
+use lab::{Halt, Lab};
+use std::path::Path;
+
+/// The studies `granular report` writes, by name.
+pub const STUDIES: [&str; 4] = ["thermostat", "rrc", "rough", "extreme"];
+
+/// Runs study `which` (one of [`STUDIES`]) through `lab` and writes its report into
+/// `out`; returns the report's file name.
+pub fn write_report(which: &str, lab: &mut Lab, budget: Budget, out: &Path) -> Result<&'static str, Halt> {
+    match which {
+        "thermostat" => thermostat::write_report(lab, budget, out).map(|_| "thermostat.md"),
+        "rrc" => rrc::write_report(lab, budget, out).map(|_| "rrc.md"),
+        "rough" => rough::write_report(lab, budget, out).map(|_| "rough.md"),
+        "extreme" => extreme::write_report(lab, budget, out).map(|_| "extreme.md"),
+        _ => Err(Halt::Failed(format!("unknown report `{which}`: one of {}", STUDIES.join(", ")))),
+    }
+}
 
 /// How much to spend: `quick` for a look (minutes on 2 cores), `full` for the
 /// committed reports.

@@ -10,6 +10,7 @@
 //! and a11 (their correlation). The dynamics itself is checked exactly, without the
 //! closure, by the collision-moment identities of tests/rough.rs.
 
+use super::lab::{Halt, Lab};
 use super::plot::{plot, Series, PALETTE};
 use super::{built_in, Budget};
 use crate::report::Report;
@@ -18,7 +19,6 @@ use crate::scene::Scene;
 use crate::theory::RoughMaxwellian;
 use std::fmt::Write as _;
 use std::path::Path;
-use std::time::Instant;
 
 /// The (α_n, α_t) grid of the report and the tests.
 pub const ALPHA_N: [f64; 3] = [0.5, 0.7, 0.9];
@@ -67,19 +67,17 @@ struct Row {
     expected: f64,
 }
 
-fn grid(d: usize, cooling: bool, size: (usize, usize, usize), seed: u64, progress: &dyn Fn(&str)) -> Vec<Row> {
-    let mut rows = Vec::new();
+/// The grid's (α_n, α_t) points and scenes, in row order.
+fn grid(d: usize, cooling: bool, size: (usize, usize, usize), seed: u64) -> Vec<(f64, f64, Scene)> {
+    let mut points = Vec::new();
     for (i, &an) in ALPHA_N.iter().enumerate() {
         for (j, &at) in ALPHA_T.iter().enumerate() {
-            progress(&format!("d = {d}, {}, α_n = {an}, α_t = {at}", if cooling { "free cooling" } else { "white noise" }));
             let k = (i * ALPHA_T.len() + j) as u64;
             let s = if cooling { rough_cooling(d, an, at, size, seed + k) } else { rough_thermostat(d, an, at, size, seed + k) };
-            let report = run::run(&s, &|_| {});
-            let expected = maxwellian_ratio(d, an, at, cooling).unwrap_or(f64::NAN);
-            rows.push(Row { alpha_n: an, alpha_t: at, report, expected });
+            points.push((an, at, s));
         }
     }
-    rows
+    points
 }
 
 /// The grid's table; returns the largest relative miss and where it is.
@@ -144,14 +142,19 @@ fn ratio_figure(path: &Path, title: &str, d: usize, cooling: bool, rows: &[Row])
     plot(path, title, "α_t", "T_rot / T_tr", &series)
 }
 
-/// Runs the grids and writes `rough.md` and its figures into `out`.
-pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Result<(), String> {
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
-    let start = Instant::now();
+/// Runs the grids (one batch) and writes `rough.md` and its figures into `out`.
+pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Halt> {
+    let start = lab.seconds();
     let size = match budget {
         Budget::Quick => (5_000, 4, 200),
         Budget::Full => (20_000, 8, 800),
     };
+    let cases: Vec<(bool, usize)> = [false, true].into_iter().flat_map(|cooling| [2, 3].map(|d| (cooling, d))).collect();
+    let grids: Vec<Vec<(f64, f64, Scene)>> = cases.iter().map(|&(cooling, d)| grid(d, cooling, size, 7000 + 100 * d as u64 + if cooling { 50 } else { 0 })).collect();
+    let scenes: Vec<Scene> = grids.iter().flatten().map(|(_, _, s)| s.clone()).collect();
+    let mut reports = lab.runs(&scenes)?.into_iter();
+    lab.ready_to_write()?;
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
     let (n, r, samples) = size;
     let mut md = String::new();
     let _ = writeln!(md, "# Rough particles: temperature ratio and shape\n");
@@ -166,11 +169,19 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
          The third-order Sonine theory of Santos, Kremer & dos Santos (arXiv 1009.6180) is not implemented: this build only has the Maxwellian formulas to compare with.\n"
     );
     let mut summary = Vec::new();
-    for cooling in [false, true] {
-        for d in [2, 3] {
+    for (&(cooling, d), points) in cases.iter().zip(&grids) {
+        {
             let what = if cooling { "free cooling (homogeneous cooling state)" } else { "white noise on translations" };
             let _ = writeln!(md, "## d = {d}, {what}\n");
-            let rows = grid(d, cooling, size, 7000 + 100 * d as u64 + if cooling { 50 } else { 0 }, progress);
+            let rows: Vec<Row> = points
+                .iter()
+                .map(|&(alpha_n, alpha_t, _)| Row {
+                    alpha_n,
+                    alpha_t,
+                    report: reports.next().expect("one report per scene"),
+                    expected: maxwellian_ratio(d, alpha_n, alpha_t, cooling).unwrap_or(f64::NAN),
+                })
+                .collect();
             let (worst, an, at) = table(&mut md, &rows);
             let file = format!("rough-ratio-{}-{d}d.svg", if cooling { "cooling" } else { "noise" });
             ratio_figure(&out.join(&file), &format!("T_rot/T_tr, d = {d}, {what}"), d, cooling, &rows)?;
@@ -183,6 +194,6 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
     for s in &summary {
         let _ = writeln!(md, "- {s}");
     }
-    let _ = writeln!(md, "\nWall time: {:.0} s on {} threads.", start.elapsed().as_secs_f64(), rayon::current_num_threads());
-    crate::output::write_atomic(&out.join("rough.md"), md.as_bytes()).map_err(|e| e.to_string())
+    let _ = writeln!(md, "\nWall time: {:.0} s on {} threads.", lab.seconds() - start, rayon::current_num_threads());
+    Ok(crate::output::write_atomic(&out.join("rough.md"), md.as_bytes()).map_err(|e| e.to_string())?)
 }

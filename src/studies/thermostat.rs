@@ -2,15 +2,14 @@
 //! a2(α) in d = 1, 2, 3 against first Sonine, the kurtosis crossings α*, the
 //! stationary balance, Haff's law and the convergence study of d = 2, α = 0.8.
 
+use super::lab::{Halt, Lab};
 use super::plot::{plot, Series, PALETTE};
 use super::{free_cooling_scene, thermostat_scene};
-use crate::converge::converge;
+use crate::converge;
 use crate::observe::fit::quadratic_fit;
-use crate::run;
 use crate::theory;
 use std::fmt::Write as _;
 use std::path::Path;
-use std::time::Instant;
 
 pub use super::Budget;
 
@@ -33,12 +32,29 @@ struct Point {
     se: f64,
 }
 
-/// Runs everything and writes `thermostat.md` and its figures into `out`.
-/// `progress` receives a line per step.
-pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Result<(), String> {
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
-    let start = Instant::now();
+/// Runs everything (every scene in one batch: none depends on another) and writes
+/// `thermostat.md` and its figures into `out`.
+pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Halt> {
+    let start = lab.seconds();
     let (n, r, samples) = budget.point();
+    let scan_scenes: Vec<_> = (1..=3)
+        .flat_map(|d| SCAN.iter().chain(CROSSING.iter()).enumerate().map(move |(k, &alpha)| thermostat_scene(d, alpha, n, r, samples, 7000 + 100 * d as u64 + k as u64)))
+        .collect();
+    let balance_scenes: Vec<_> = (1..=3).map(|d| thermostat_scene(d, 0.8, n, r, samples, 8000 + d as u64)).collect();
+    let cooling = free_cooling_scene(2, 0.8, n, r, 100, 9000, 5.0);
+    let convergence_scene = thermostat_scene(2, 0.8, n, r, samples, 9100);
+    let rungs = converge::plan(&convergence_scene, "a2", if budget == Budget::Full { 5 } else { 3 }, "budget").map_err(|e| e.to_string())?;
+    let mut scenes = scan_scenes.clone();
+    scenes.extend(balance_scenes.iter().cloned());
+    scenes.push(cooling.clone());
+    scenes.extend(rungs.iter().map(|p| p.scene.clone()));
+    let mut reports = lab.runs(&scenes)?.into_iter();
+    let scan_reports: Vec<_> = reports.by_ref().take(scan_scenes.len()).collect();
+    let balance_reports: Vec<_> = reports.by_ref().take(balance_scenes.len()).collect();
+    let cooling_report = reports.next().expect("one report per scene");
+    let rung_reports: Vec<_> = reports.collect();
+    lab.ready_to_write()?;
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
     let mut md = String::new();
     let command = format!("cargo run --release -- report thermostat --budget {} --out {}", if budget == Budget::Full { "full" } else { "quick" }, out.display());
     let _ = writeln!(md, "# Thermostat and free cooling against theory\n");
@@ -48,12 +64,11 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
     // 1. a2(α) and the crossings.
     let mut scans: Vec<Vec<Point>> = Vec::new();
     let mut crossings = Vec::new();
+    let per_d = SCAN.len() + CROSSING.len();
     for d in 1..=3 {
         let mut pts = Vec::new();
         for (k, &alpha) in SCAN.iter().chain(CROSSING.iter()).enumerate() {
-            progress(&format!("a2: d = {d}, α = {alpha}"));
-            let rep = run::run(&thermostat_scene(d, alpha, n, r, samples, 7000 + 100 * d as u64 + k as u64), &|_| {});
-            let e = rep.observables["a2"];
+            let e = scan_reports[(d - 1) * per_d + k].observables["a2"];
             pts.push(Point { alpha, a2: e.mean, se: e.stderr });
         }
         let near: Vec<&Point> = pts.iter().filter(|p| (0.65..=0.76).contains(&p.alpha)).collect();
@@ -145,9 +160,7 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
     // 2. Balance at α = 0.8.
     let _ = writeln!(md, "\n## Stationary balance at α = 0.8\n");
     let _ = writeln!(md, "| d | dissipation / (d·D) | expected 1 − 1/N | T | T_st (measured a2) | (T − T_st)/σ |\n|---|---|---|---|---|---|");
-    for d in 1..=3 {
-        progress(&format!("balance: d = {d}"));
-        let rep = run::run(&thermostat_scene(d, 0.8, n, r, samples, 8000 + d as u64), &|_| {});
+    for (d, rep) in (1..=3).zip(&balance_reports) {
         let o = &rep.observables;
         let (diss, t, a2) = (o["dissipation_rate"], o["temperature"], o["a2"].mean);
         let t_st = theory::stationary_temperature(1.0, 0.8, d, 1.0, a2);
@@ -164,9 +177,7 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
     }
 
     // 3. Haff's law.
-    progress("Haff's law");
-    let cooling = free_cooling_scene(2, 0.8, n, r, 100, 9000, 5.0);
-    let rep = run::run(&cooling, &|_| {});
+    let rep = cooling_report;
     let a2 = rep.observables["a2"];
     let z = rep.observables["reduced_cooling_rate"];
     let tr = rep.trajectory.as_ref().expect("free cooling has a trajectory");
@@ -212,9 +223,7 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
     let _ = writeln!(md, "\n![Haff's law](haff.svg)\n");
 
     // 4. Convergence of a2 at d = 2, α = 0.8.
-    progress("convergence study");
-    let scene = thermostat_scene(2, 0.8, n, r, samples, 9100);
-    let c = converge(&scene, "a2", if budget == Budget::Full { 5 } else { 3 }, &|_| {}).map_err(|e| e.to_string())?;
+    let c = converge::finish(&convergence_scene, "a2", &rungs, &rung_reports);
     let _ = writeln!(md, "## Convergence study, d = 2, α = 0.8 (`granular converge`)\n\n```\n{}```\n", c.summary());
     let ladder = |name: &str| c.rungs.iter().filter(|x| x.ladder == name).collect::<Vec<_>>();
     let samples_ladder = ladder("samples");
@@ -262,6 +271,6 @@ pub fn write_report(budget: Budget, out: &Path, progress: &dyn Fn(&str)) -> Resu
     plot(&out.join("convergence-bias.svg"), "a2, d = 2, α = 0.8: finite-N bias", "1/N", "a2", &bias)?;
     let _ = writeln!(md, "![error against time](convergence-time.svg)\n\n![bias against 1/N](convergence-bias.svg)\n");
 
-    let _ = writeln!(md, "Total wall time: {:.0} s on {} threads.", start.elapsed().as_secs_f64(), rayon::current_num_threads());
-    crate::output::write_atomic(&out.join("thermostat.md"), md.as_bytes()).map_err(|e| format!("{}: {e}", out.display()))
+    let _ = writeln!(md, "Total wall time: {:.0} s on {} threads.", lab.seconds() - start, rayon::current_num_threads());
+    Ok(crate::output::write_atomic(&out.join("thermostat.md"), md.as_bytes()).map_err(|e| format!("{}: {e}", out.display()))?)
 }
