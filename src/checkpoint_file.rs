@@ -27,7 +27,7 @@ use std::path::Path;
 const MAGIC: &[u8; 20] = b"granular checkpoint\n";
 
 /// Version of this file layout.
-pub const FORMAT: u32 = 2;
+pub const FORMAT: u32 = 3;
 
 /// The framing shared by checkpoints and part files (`shard.rs`): magic bytes, then
 /// the header and the states, each after its u64 length, then the FNV-1a 64 of all

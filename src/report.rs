@@ -107,9 +107,15 @@ impl Report {
                 None => (String::new(), String::new()),
             };
             let _ = writeln!(s, "{k:<22} {measured:>26} {theory:>14} {dev:>9}");
+            // The same observable against the second Sonine approximation.
+            if let Some(t) = self.theory.get(format!("{k}_second_sonine").as_str()).filter(|t| t.is_finite()) {
+                let dev = if e.stderr > 0.0 { format!("{:+.1}", (e.mean - t) / e.stderr) } else { String::new() };
+                let _ = writeln!(s, "{:<22} {:>26} {:>14} {dev:>9}", "  second Sonine", "", sig(*t));
+            }
         }
         for (k, t) in &self.theory {
-            if !self.observables.contains_key(k) && t.is_finite() {
+            let shown = k.strip_suffix("_second_sonine").is_some_and(|o| self.observables.contains_key(o));
+            if !self.observables.contains_key(k) && !shown && t.is_finite() {
                 let _ = writeln!(s, "{k:<22} {:>26} {:>14}", "(not measured)", sig(*t));
             }
         }

@@ -534,7 +534,7 @@ pub fn random_rule(scene: &Scene) -> bool {
 /// The observables a run of this scene reports (keys of `Report::observables`):
 /// the one list `summarise` fills.
 pub fn observable_names(scene: &Scene) -> Vec<&'static str> {
-    let mut names = vec!["a2", "kurtosis"];
+    let mut names = vec!["a2", "a3", "kurtosis"];
     let spin = scene.collision.has_spin();
     if spin {
         names.extend(["temperature_translational", "temperature_rotational", "temperature_ratio", "a2_rotational", "a11"]);
@@ -599,9 +599,14 @@ fn reduced_predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> 
             let a2 = theory::a2_heated(*alpha, d);
             out.push(("a2", a2, "first Sonine, white-noise steady state (van Noije & Ernst 1998)"));
             out.push(("kurtosis", 3.0 * a2, "3·a2 (isotropic)"));
+            let (second, factor) = theory::sonine::second(*alpha, d, theory::sonine::State::Heated);
+            out.push(("a2_second_sonine", second.a2, "second Sonine, quadratic version (theory::sonine)"));
+            out.push(("a3_second_sonine", second.a3, "second Sonine, quadratic version (theory::sonine)"));
             if *alpha < 1.0 {
                 let t = theory::stationary_temperature(*strength, *alpha, d, scene.density, a2);
                 out.push(("temperature", t, "T_st from 2D = ζ(T)T with the Sonine a2"));
+                let maxwell = theory::stationary_temperature(*strength, *alpha, d, scene.density, 0.0);
+                out.push(("temperature_second_sonine", maxwell * libm::pow(factor, -2.0 / 3.0), "T_st with μ2(a2, a3) of the second Sonine approximation"));
                 out.push((
                     "tail_coefficient",
                     theory::thermostat_tail_coefficient(*alpha, d, a2),
@@ -618,6 +623,12 @@ fn reduced_predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> 
                 theory::reduced_cooling_rate(*alpha, d, a2),
                 "ζ/(n√T) = c_d(1−α²)(1+3a2/16); Haff: T = T0/(1+ζ0 t/2)²",
             ));
+            let (second, factor) = theory::sonine::second(*alpha, d, theory::sonine::State::Cooling);
+            out.push(("a2_second_sonine", second.a2, "second Sonine, quadratic version (theory::sonine)"));
+            out.push(("a3_second_sonine", second.a3, "second Sonine, quadratic version (theory::sonine)"));
+            if *alpha < 1.0 {
+                out.push(("reduced_cooling_rate_second_sonine", theory::reduced_cooling_rate(*alpha, d, 0.0) * factor, "ζ/(n√T) with μ2(a2, a3) of the second Sonine approximation"));
+            }
             out.push((
                 "energy_drift_rate",
                 -theory::cooling_per_collision(*alpha, d, a2),
@@ -704,6 +715,7 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
         let e = match name {
             "a2" => Some(observe::a2(&recorders, window)),
             "kurtosis" => Some(observe::kurtosis(&recorders, window)),
+            "a3" => Some(observe::a3(&recorders, window)),
             "temperature" | "temperature_translational" => Some(observe::temperature(&recorders, window)),
             "temperature_rotational" => Some(observe::temperature_rotational(&recorders, window)),
             "temperature_ratio" => Some(observe::temperature_ratio(&recorders, window)),

@@ -34,7 +34,7 @@ use std::time::Instant;
 const MAGIC: &[u8; 14] = b"granular part\n";
 
 /// Version of the part file layout.
-pub const FORMAT: u32 = 2;
+pub const FORMAT: u32 = 3;
 
 /// Shard K of N (K = 0 … N − 1, as Slurm's `$SLURM_ARRAY_TASK_ID` with `--array=0-(N−1)`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -255,7 +255,7 @@ pub fn physical(x: f64, ln_unit: f64) -> Option<f64> {
 /// value; `None` for dimensionless ones.
 pub fn dimension(name: &str) -> Option<(f64, f64)> {
     match name {
-        "temperature" | "temperature_translational" | "temperature_rotational" => Some((2.0, 0.0)),
+        "temperature" | "temperature_translational" | "temperature_rotational" | "temperature_second_sonine" => Some((2.0, 0.0)),
         "injection_rate" | "dissipation_rate" | "injection_moment" => Some((2.0, -1.0)),
         _ => None,
     }
@@ -265,6 +265,7 @@ pub fn dimension(name: &str) -> Option<(f64, f64)> {
 pub fn log_name(name: &str) -> &'static str {
     match name {
         "temperature" => "log_temperature",
+        "temperature_second_sonine" => "log_temperature_second_sonine",
         "temperature_translational" => "log_temperature_translational",
         "temperature_rotational" => "log_temperature_rotational",
         "injection_rate" => "log_injection_rate",

@@ -7,11 +7,13 @@
 //!    scatter of T) + allowance: the cooling rate is truncated at first Sonine order
 //!    (relative error ≲ 10⁻³, which moves T by at most 2 × 10⁻³ relatively) plus the
 //!    propagated error of a2.
-//! 2. The HCS a2 against van Noije–Ernst, 16(1−α)(1−2α²)/(9 + 24d − (41−8d)α + 30(1−α)α²).
-//!    The first Sonine approximation is worse for the HCS than for the thermostat
-//!    (Brilliantov & Pöschel 2006): this code and the independent C reference find
-//!    −0.0260 ± 0.0004 against −0.0219 at d = 2, α = 0.8 (verification/README.md):
-//!    allowance 30 % of the formula plus 0.002 plus 2/N (finite N).
+//! 2. The HCS a2 and a3 against the second Sonine approximation (quadratic version,
+//!    `theory::sonine`), 3σ + the theory's truncation estimate (the move when a4 is
+//!    admitted plus that of the quadratic terms) + 2/N (finite N). It replaces the
+//!    first Sonine formula of van Noije & Ernst with its calibrated allowance of
+//!    30 % + 0.002: at d = 2, α = 0.8 this code and the independent C reference
+//!    find −0.0260 ± 0.0004 against −0.0219 there (verification/README.md), and
+//!    the second Sonine a2 is −0.0255 ± 0.0007 (truncation).
 //! 3. The measured reduced cooling rate ζ/(n√T) against c_d(1−α²)(1 + 3a2/16) with the
 //!    measured a2: 3σ + 10⁻³ relative (first Sonine truncation of ζ).
 
@@ -28,14 +30,11 @@ fn hcs(d: usize, alpha: f64, seed: u64) {
     let tr = report.trajectory.as_ref().unwrap();
     println!("d={d} α={alpha}: {} collisions in {:.2} s, T from {:.4} to {:.3e}", report.collisions, report.wall_seconds, tr.temperature[0], tr.temperature.last().unwrap());
 
-    check(
-        &format!("d={d} α={alpha} HCS a2 vs first Sonine"),
-        a2.mean,
-        a2.stderr,
-        theory::a2_cooling(alpha, d),
-        3.0,
-        0.3 * theory::a2_cooling(alpha, d).abs() + 0.002 + 2.0 / n as f64,
-    );
+    let second = theory::sonine::second_with_truncation(alpha, d, theory::sonine::State::Cooling);
+    let a3 = o["a3"];
+    for (name, e, expected, truncation) in [("a2", a2, second.a2, second.a2_truncation), ("a3", a3, second.a3, second.a3_truncation)] {
+        check(&format!("d={d} α={alpha} HCS {name} vs second Sonine (truncation {truncation:.6})"), e.mean, e.stderr, expected, 3.0, truncation + 2.0 / n as f64);
+    }
 
     let zeta = theory::reduced_cooling_rate(alpha, d, a2.mean);
     let z = o["reduced_cooling_rate"];

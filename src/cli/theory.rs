@@ -24,7 +24,7 @@ pub fn execute(a: TheoryArgs) -> Result<(), InputError> {
         println!("{k:<22} {v:>14.6e}  {note}");
     }
     if s.dimension == 1 {
-        println!("note: in d = 1 the first Sonine approximation is poor (PHYSICS.md §6): a2 is indicative only");
+        println!("note: in d = 1 the first Sonine approximation is poor (PHYSICS.md §6): a2 is indicative only; a2_second_sonine is not");
     }
     Ok(())
 }

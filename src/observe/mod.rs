@@ -48,6 +48,8 @@ pub struct Recorder {
     pub ln_temperature: Vec<f64>,
     pub a2: Vec<f64>,
     pub kurtosis: Vec<f64>,
+    /// The sixth-moment Sonine coefficient a3 = 1 + 3a2 − ⟨|u|⁶⟩/(d(d+2)(d+4)T³).
+    pub a3: Vec<f64>,
     /// Histogram density per bin (outer index bin, inner index snapshot).
     pub density: Vec<Vec<f64>>,
     /// Fraction of components outside the histogram range.
@@ -97,6 +99,7 @@ impl Recorder {
             ln_temperature: Vec::new(),
             a2: Vec::new(),
             kurtosis: Vec::new(),
+            a3: Vec::new(),
             density: vec![Vec::new(); histogram.bins],
             outside: Vec::new(),
             counters: Counters::default(),
@@ -125,12 +128,14 @@ impl Recorder {
     }
 
     /// Measures one snapshot: T = ⟨|u|²⟩/d, a2 = (d/(d+2))⟨|u|⁴⟩/⟨|u|²⟩² − 1,
-    /// K = ⟨u_x⁴⟩/⟨u_x²⟩² − 3 pooled over components, and the c_x histogram, with
-    /// u = v − V. Ratios are formed per snapshot (bias O(1/N)).
+    /// K = ⟨u_x⁴⟩/⟨u_x²⟩² − 3 pooled over components, a3 = 1 + 3a2 −
+    /// d²⟨|u|⁶⟩/((d+2)(d+4)⟨|u|²⟩³) (f = φ(1 + a2S2 + a3S3) has ⟨c⁶⟩ =
+    /// d(d+2)(d+4)(1 + 3a2 − a3)/8, c = u/√(2T): `theory::sonine`), and the c_x
+    /// histogram, with u = v − V. Ratios are formed per snapshot (bias O(1/N)).
     pub fn record<const D: usize>(&mut self, snap: &Snapshot<'_, D>) {
         let n = snap.velocity.len();
         let mean = crate::engine::mean_velocity(snap.velocity);
-        let (mut s2, mut s4, mut sx4) = (0.0, 0.0, 0.0);
+        let (mut s2, mut s4, mut s6, mut sx4) = (0.0, 0.0, 0.0, 0.0);
         for v in snap.velocity {
             let mut u2 = 0.0;
             for k in 0..D {
@@ -140,6 +145,7 @@ impl Recorder {
             }
             s2 += u2;
             s4 += u2 * u2;
+            s6 += u2 * u2 * u2;
         }
         let d = D as f64;
         let nf = n as f64;
@@ -148,7 +154,9 @@ impl Recorder {
         let ln_t = 2.0 * snap.log_scale + libm::log(temperature_stored);
         self.ln_temperature.push(ln_t);
         self.temperature.push(libm::exp(ln_t));
-        self.a2.push(d / (d + 2.0) * (s4 / nf) / (m2 * m2) - 1.0);
+        let a2 = d / (d + 2.0) * (s4 / nf) / (m2 * m2) - 1.0;
+        self.a2.push(a2);
+        self.a3.push(1.0 + 3.0 * a2 - d * d * (s6 / nf) / ((d + 2.0) * (d + 4.0) * m2 * m2 * m2));
         let mx2 = s2 / (nf * d);
         self.kurtosis.push(sx4 / (nf * d) / (mx2 * mx2) - 3.0);
 
@@ -222,6 +230,7 @@ impl Recorder {
             &mut self.ln_temperature,
             &mut self.a2,
             &mut self.kurtosis,
+            &mut self.a3,
             &mut self.outside,
         ] {
             series.truncate(len);
@@ -279,6 +288,9 @@ pub fn a2(recorders: &[Recorder], window: usize) -> Estimate {
 }
 pub fn kurtosis(recorders: &[Recorder], window: usize) -> Estimate {
     estimate_with_window(&sampled(recorders, |r| &r.kurtosis), window)
+}
+pub fn a3(recorders: &[Recorder], window: usize) -> Estimate {
+    estimate_with_window(&sampled(recorders, |r| &r.a3), window)
 }
 
 /// The averaged part of one spin series of every replica (rules with spins).

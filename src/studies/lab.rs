@@ -89,7 +89,8 @@ impl<'a> Lab<'a> {
             return Ok(scenes
                 .iter()
                 .map(|s| {
-                    (self.progress)(&s.name);
+                    let name = if s.name.is_empty() { format!("a scene of d = {}, N = {}, seed {}", s.dimension, s.particles, s.seed) } else { s.name.clone() };
+                    (self.progress)(&name);
                     let start = Instant::now();
                     let result = run::try_run(s, &|_| {});
                     (result, start.elapsed().as_secs_f64())

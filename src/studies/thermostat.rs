@@ -30,6 +30,28 @@ struct Point {
     alpha: f64,
     a2: f64,
     se: f64,
+    a3: f64,
+    a3_se: f64,
+}
+
+/// The second Sonine a2 and a3 of the white-noise steady state (quadratic version).
+fn second(alpha: f64, d: usize) -> (f64, f64) {
+    let (c, _) = theory::sonine::second(alpha, d, theory::sonine::State::Heated);
+    (c.a2, c.a3)
+}
+
+/// Where the second Sonine a2 vanishes (bisection on [0.6, 0.8]).
+fn second_crossing(d: usize) -> f64 {
+    let (mut lo, mut hi) = (0.6, 0.8);
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if second(mid, d).0 > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
 }
 
 /// Runs everything (every scene in one batch: none depends on another) and writes
@@ -68,8 +90,9 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
     for d in 1..=3 {
         let mut pts = Vec::new();
         for (k, &alpha) in SCAN.iter().chain(CROSSING.iter()).enumerate() {
-            let e = scan_reports[(d - 1) * per_d + k].observables["a2"];
-            pts.push(Point { alpha, a2: e.mean, se: e.stderr });
+            let o = &scan_reports[(d - 1) * per_d + k].observables;
+            let (e, a3) = (o["a2"], o["a3"]);
+            pts.push(Point { alpha, a2: e.mean, se: e.stderr, a3: a3.mean, a3_se: a3.stderr });
         }
         let near: Vec<&Point> = pts.iter().filter(|p| (0.65..=0.76).contains(&p.alpha)).collect();
         let x: Vec<f64> = near.iter().map(|p| p.alpha).collect();
@@ -81,12 +104,13 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
     }
 
     let _ = writeln!(md, "## a2(α) of the white-noise steady state\n");
-    let _ = writeln!(md, "| α | d = 1 | Sonine | d = 2 | Sonine | d = 3 | Sonine |\n|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "Theory: the first Sonine formula of van Noije & Ernst (1998) and the second Sonine approximation, f = φ(1 + a2S2 + a3S3) in its quadratic version with collisional moments by quadrature (`theory::sonine`; Santos & Montanero 2009 for the two versions).\n");
+    let _ = writeln!(md, "| α | d = 1 | first | second | d = 2 | first | second | d = 3 | first | second |\n|---|---|---|---|---|---|---|---|---|---|");
     for (k, alpha) in SCAN.iter().enumerate() {
         let mut row = format!("| {alpha} |");
         for d in 1..=3 {
             let p = &scans[d - 1][k];
-            let _ = write!(row, " {:.5} ± {:.5} | {:.5} |", p.a2, p.se, theory::a2_heated(*alpha, d));
+            let _ = write!(row, " {:.5} ± {:.5} | {:.5} | {:.5} |", p.a2, p.se, theory::a2_heated(*alpha, d), second(*alpha, d).0);
         }
         let _ = writeln!(md, "{row}");
     }
@@ -108,9 +132,59 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
             line: true,
             color: PALETTE[d - 1],
         });
+        series.push(Series {
+            label: format!("d = {d}, second Sonine"),
+            points: (0..=35).map(|k| 0.3 + 0.02 * k as f64).map(|a| (a, second(a, d).0)).collect(),
+            error: None,
+            line: true,
+            color: PALETTE[d + 2],
+        });
     }
     plot(&out.join("thermostat-a2.svg"), "a2 of the white-noise steady state", "restitution coefficient α", "a2", &series)?;
     let _ = writeln!(md, "\n![a2 against α](thermostat-a2.svg)\n");
+    let _ = writeln!(md, "## a3(α): the sixth-moment Sonine coefficient\n\na3 = 1 + 3a2 − ⟨|u|⁶⟩/(d(d+2)(d+4)T³), measured per snapshot as a2 is; the second Sonine approximation beside it.\n");
+    let _ = writeln!(md, "| α | d = 1 | second | d = 2 | second | d = 3 | second |\n|---|---|---|---|---|---|---|");
+    for (k, alpha) in SCAN.iter().enumerate() {
+        let mut row = format!("| {alpha} |");
+        for d in 1..=3 {
+            let p = &scans[d - 1][k];
+            let _ = write!(row, " {:.5} ± {:.5} | {:.5} |", p.a3, p.a3_se, second(*alpha, d).1);
+        }
+        let _ = writeln!(md, "{row}");
+    }
+    let mut a3_series = Vec::new();
+    for d in 1..=3 {
+        let mut pts: Vec<&Point> = scans[d - 1].iter().collect();
+        pts.sort_by(|a, b| a.alpha.total_cmp(&b.alpha));
+        a3_series.push(Series {
+            label: format!("d = {d}, DSMC"),
+            points: pts.iter().map(|p| (p.alpha, p.a3)).collect(),
+            error: Some(pts.iter().map(|p| p.a3_se).collect()),
+            line: false,
+            color: PALETTE[d - 1],
+        });
+        a3_series.push(Series {
+            label: format!("d = {d}, second Sonine"),
+            points: (0..=35).map(|k| 0.3 + 0.02 * k as f64).map(|a| (a, second(a, d).1)).collect(),
+            error: None,
+            line: true,
+            color: PALETTE[d - 1],
+        });
+    }
+    plot(&out.join("thermostat-a3.svg"), "a3 of the white-noise steady state", "restitution coefficient α", "a3", &a3_series)?;
+    let _ = writeln!(md, "\n![a3 against α](thermostat-a3.svg)\n");
+    for d in 1..=3 {
+        let dev: Vec<f64> = scans[d - 1].iter().map(|p| p.a2 - second(p.alpha, d).0).collect();
+        let sigmas: Vec<f64> = scans[d - 1].iter().zip(&dev).map(|(p, x)| x / p.se).collect();
+        let _ = writeln!(
+            md,
+            "- d = {d}: measured − second Sonine a2 from {:+.5} to {:+.5} ({:+.1}σ to {:+.1}σ).",
+            dev.iter().copied().fold(f64::INFINITY, f64::min),
+            dev.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            sigmas.iter().copied().fold(f64::INFINITY, f64::min),
+            sigmas.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        );
+    }
     for d in 1..=3 {
         let dev: Vec<f64> = scans[d - 1].iter().map(|p| p.a2 - theory::a2_heated(p.alpha, d)).collect();
         let sigmas: Vec<f64> = scans[d - 1].iter().zip(&dev).map(|(p, x)| x / p.se).collect();
@@ -125,11 +199,11 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
             dev.len()
         );
     }
-    let _ = writeln!(md, "\nThe finite-N bias (≈ −1/N = {:.0e}) is far smaller than these deviations: they are the truncation of the Sonine expansion (in d = 1 the approximation is known to be poor).\n", -1.0 / n as f64);
+    let _ = writeln!(md, "\nThe finite-N bias (≈ −1/N = {:.0e}) is far smaller than the first-Sonine deviations: they are the truncation of the Sonine expansion, which the second approximation removes to within its own truncation (tests/sonine.rs: the move when a4 is admitted).\n", -1.0 / n as f64);
 
     let _ = writeln!(md, "## Kurtosis sign change\n");
     let _ = writeln!(md, "Weighted parabola a2 = c0 + c1 u + c2 u², u = α − 1/√2, through the points with 0.65 ≤ α ≤ 0.76 (those of the table above and α = {CROSSING:?}, each an independent run); its zero α* with the delta-method error. Finite N biases a2 by about −1/N, which moves α* down by about (1/N)/|slope|: add the finite-N column for N → ∞.\n");
-    let _ = writeln!(md, "| d | α* | 95 % interval | (α* − 1/√2)/σ | slope at α* | χ²/dof | finite-N correction | 1/√2 inside? |\n|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "| d | α* | 95 % interval | (α* − 1/√2)/σ | slope at α* | χ²/dof | finite-N correction | 1/√2 inside? | second Sonine α* |\n|---|---|---|---|---|---|---|---|---|");
     for (d, fit) in &crossings {
         let (root, se) = fit.root();
         let (slope, slope_se) = fit.slope_at(root);
@@ -137,7 +211,7 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
         let inside = (root - 0.5f64.sqrt()).abs() <= 1.96 * se;
         let _ = writeln!(
             md,
-            "| {d} | {root:.4} ± {se:.4} | [{:.4}, {:.4}] | {:+.1} | {:.3} ± {:.3} | {:.1}/{} | +{shift:.4} | {} |",
+            "| {d} | {root:.4} ± {se:.4} | [{:.4}, {:.4}] | {:+.1} | {:.3} ± {:.3} | {:.1}/{} | +{shift:.4} | {} | {:.4} |",
             root - 1.96 * se,
             root + 1.96 * se,
             (root - 0.5f64.sqrt()) / se,
@@ -145,7 +219,8 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
             slope_se,
             fit.chi2,
             fit.dof,
-            if inside { "yes" } else { "**no**" }
+            if inside { "yes" } else { "**no**" },
+            second_crossing(*d)
         );
     }
 

@@ -3,7 +3,9 @@
 //! This module depends on nothing but maths: an expectation is never computed by
 //! the code it checks. Every function names its source.
 
+pub mod quadrature;
 pub mod rough;
+pub mod sonine;
 
 pub use rough::RoughMaxwellian;
 

@@ -24,6 +24,19 @@ pub fn check(name: &str, measured: f64, stderr: f64, expected: f64, k: f64, allo
     assert!(pass, "{name}: |{measured} − {expected}| > {tolerance}");
 }
 
+/// As [`check`], returning whether it passed instead of asserting (mutation checks).
+pub fn within(name: &str, measured: f64, stderr: f64, expected: f64, k: f64, allowance: f64) -> bool {
+    let tolerance = k * stderr + allowance;
+    let pass = (measured - expected).abs() <= tolerance;
+    println!(
+        "{} {name}: measured {measured:.6} ± {stderr:.6}, expected {expected:.6}, |Δ| = {:.6} ({:.1}σ), tolerance {tolerance:.6} = {k}σ + {allowance:.6}",
+        if pass { "within" } else { "outside" },
+        (measured - expected).abs(),
+        (measured - expected).abs() / stderr.max(f64::MIN_POSITIVE),
+    );
+    pass
+}
+
 /// Runs the `granular` binary with `args`.
 pub fn granular(args: &[&str]) -> std::process::Output {
     std::process::Command::new(env!("CARGO_BIN_EXE_granular")).args(args).output().expect("binary runs")
