@@ -59,6 +59,7 @@ enum Command {
 }
 
 pub fn main() -> ExitCode {
+    default_sigpipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(a) => run::execute(a),
@@ -116,6 +117,18 @@ impl SceneArgs {
             scene.seed = s;
         }
         Ok(scene)
+    }
+}
+
+/// A reader that closes the pipe (`granular run … | head`) ends the process as it
+/// ends other Unix tools, by SIGPIPE, instead of a panic on the failed print (Rust
+/// ignores SIGPIPE by default). Files are written atomically, so none is left half.
+fn default_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: restoring the default disposition of one signal at start-up, before
+    // any thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }
 
