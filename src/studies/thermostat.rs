@@ -40,6 +40,20 @@ fn second(alpha: f64, d: usize) -> (f64, f64) {
     (c.a2, c.a3)
 }
 
+/// The measured points of one dimension, sorted by α, as a figure's series with
+/// error bars; `value` picks (value, stderr) of a point.
+fn measured_series(points: &[Point], d: usize, value: impl Fn(&Point) -> (f64, f64)) -> Series {
+    let mut pts: Vec<&Point> = points.iter().collect();
+    pts.sort_by(|a, b| a.alpha.total_cmp(&b.alpha));
+    Series {
+        label: format!("d = {d}, DSMC"),
+        points: pts.iter().map(|p| (p.alpha, value(p).0)).collect(),
+        error: Some(pts.iter().map(|p| value(p).1).collect()),
+        line: false,
+        color: PALETTE[d - 1],
+    }
+}
+
 /// Where the second Sonine a2 vanishes (bisection on [0.6, 0.8]).
 fn second_crossing(d: usize) -> f64 {
     let (mut lo, mut hi) = (0.6, 0.8);
@@ -116,15 +130,7 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
     }
     let mut series = Vec::new();
     for d in 1..=3 {
-        let mut pts: Vec<&Point> = scans[d - 1].iter().collect();
-        pts.sort_by(|a, b| a.alpha.total_cmp(&b.alpha));
-        series.push(Series {
-            label: format!("d = {d}, DSMC"),
-            points: pts.iter().map(|p| (p.alpha, p.a2)).collect(),
-            error: Some(pts.iter().map(|p| p.se).collect()),
-            line: false,
-            color: PALETTE[d - 1],
-        });
+        series.push(measured_series(&scans[d - 1], d, |p| (p.a2, p.se)));
         series.push(Series {
             label: format!("d = {d}, first Sonine"),
             points: (0..=70).map(|k| 0.3 + 0.01 * k as f64).map(|a| (a, theory::a2_heated(a, d))).collect(),
@@ -154,15 +160,7 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
     }
     let mut a3_series = Vec::new();
     for d in 1..=3 {
-        let mut pts: Vec<&Point> = scans[d - 1].iter().collect();
-        pts.sort_by(|a, b| a.alpha.total_cmp(&b.alpha));
-        a3_series.push(Series {
-            label: format!("d = {d}, DSMC"),
-            points: pts.iter().map(|p| (p.alpha, p.a3)).collect(),
-            error: Some(pts.iter().map(|p| p.a3_se).collect()),
-            line: false,
-            color: PALETTE[d - 1],
-        });
+        a3_series.push(measured_series(&scans[d - 1], d, |p| (p.a3, p.a3_se)));
         a3_series.push(Series {
             label: format!("d = {d}, second Sonine"),
             points: (0..=35).map(|k| 0.3 + 0.02 * k as f64).map(|a| (a, second(a, d).1)).collect(),

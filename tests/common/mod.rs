@@ -14,23 +14,21 @@ pub fn run(scene: &Scene) -> Report {
 /// Asserts |measured − expected| ≤ k·stderr + allowance, printing every number.
 pub fn check(name: &str, measured: f64, stderr: f64, expected: f64, k: f64, allowance: f64) {
     let tolerance = k * stderr + allowance;
-    let pass = (measured - expected).abs() <= tolerance;
-    println!(
-        "{} {name}: measured {measured:.6} ± {stderr:.6}, expected {expected:.6}, |Δ| = {:.6} ({:.1}σ), tolerance {tolerance:.6} = {k}σ + {allowance:.6}",
-        if pass { "PASS" } else { "FAIL" },
-        (measured - expected).abs(),
-        (measured - expected).abs() / stderr.max(f64::MIN_POSITIVE),
-    );
-    assert!(pass, "{name}: |{measured} − {expected}| > {tolerance}");
+    assert!(compare(name, measured, stderr, expected, k, allowance, ("PASS", "FAIL")), "{name}: |{measured} − {expected}| > {tolerance}");
 }
 
 /// As [`check`], returning whether it passed instead of asserting (mutation checks).
 pub fn within(name: &str, measured: f64, stderr: f64, expected: f64, k: f64, allowance: f64) -> bool {
+    compare(name, measured, stderr, expected, k, allowance, ("within", "outside"))
+}
+
+/// The comparison of [`check`] and [`within`], printed with `words` (passed, not).
+fn compare(name: &str, measured: f64, stderr: f64, expected: f64, k: f64, allowance: f64, words: (&str, &str)) -> bool {
     let tolerance = k * stderr + allowance;
     let pass = (measured - expected).abs() <= tolerance;
     println!(
         "{} {name}: measured {measured:.6} ± {stderr:.6}, expected {expected:.6}, |Δ| = {:.6} ({:.1}σ), tolerance {tolerance:.6} = {k}σ + {allowance:.6}",
-        if pass { "within" } else { "outside" },
+        if pass { words.0 } else { words.1 },
         (measured - expected).abs(),
         (measured - expected).abs() / stderr.max(f64::MIN_POSITIVE),
     );
