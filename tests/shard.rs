@@ -292,7 +292,7 @@ fn a_study_in_rounds_gives_the_single_process_result() {
         let merged: Vec<_> = parts_of_rounds.iter().map(|p| shard::merge_read(p.clone()).unwrap()).collect();
         let (known, wanted) = lab::replay_rounds(merged, &study).unwrap();
         assert!(wanted.is_empty());
-        study(&mut Lab::replay(known, false)).unwrap();
+        study(&mut Lab::replay(&known, false)).unwrap();
         assert_eq!(*written.borrow(), single, "N = {n}");
         println!("N = {n}: two rounds, the single process's output:\n{single}");
         // The rounds replayed out of order do not pass for the job.

@@ -31,7 +31,6 @@ fn measure(d: usize, alpha: f64, n: usize, replicas: usize, samples: usize, seed
 
 /// Whether a2 and a3 at `alpha_run` pass the second Sonine check of `alpha_theory`
 /// at k standard errors.
-#[allow(clippy::too_many_arguments)]
 fn second_sonine(d: usize, alpha_theory: f64, alpha_run: f64, k: f64, (n, replicas, samples): (usize, usize, usize), seed: u64, assert: bool) -> bool {
     let (a2, a3) = measure(d, alpha_run, n, replicas, samples, seed);
     let t = second_with_truncation(alpha_theory, d, State::Heated);

@@ -106,7 +106,7 @@ fn merge_report(parts: Vec<(String, shard::Part)>, which: &str, budget: Budget, 
             ),
         ));
     }
-    let mut lab = Lab::replay(known, false);
+    let mut lab = Lab::replay(&known, false);
     let file = studies::write_report(which, &mut lab, budget, &out).map_err(|e| InputError::new("report", which, e.to_string()))?;
     println!("wrote {}", out.join(file).display());
     Ok(())

@@ -325,11 +325,7 @@ where
                         // waits are memoryless).
                         t = next_sweep;
                         next_sweep = t + h;
-                        let sweep = forcing.sweep(&mut particles.velocity, h, rng);
-                        if R::NEEDS_MEAN_SQUARE {
-                            *sum_v2 += sweep.gain;
-                        }
-                        counters.injected += 0.5 * sweep.gain * scale2;
+                        let sweep = apply_sweep::<R, F, D>(forcing, &mut particles.velocity, h, rng, sum_v2, counters, scale2);
                         if 4.0 * sweep.fastest > bound2 {
                             bound = 2.0 * sweep.fastest.sqrt();
                             bound2 = bound * bound;
@@ -461,11 +457,8 @@ where
             // sweep is due one interval from now.
             let dt = self.time - self.last_sweep;
             if dt > 0.0 {
-                let sweep = self.forcing.sweep(&mut self.particles.velocity, dt, &mut self.rng);
-                if R::NEEDS_MEAN_SQUARE {
-                    self.sum_v2 += sweep.gain;
-                }
-                self.counters.injected += 0.5 * sweep.gain * libm::exp(2.0 * self.log_scale);
+                let scale2 = libm::exp(2.0 * self.log_scale);
+                let sweep = apply_sweep::<R, F, D>(&self.forcing, &mut self.particles.velocity, dt, &mut self.rng, &mut self.sum_v2, &mut self.counters, scale2);
                 self.g_max = self.g_max.max(2.0 * sweep.fastest.sqrt());
             }
             self.last_sweep = self.time;
@@ -606,6 +599,32 @@ where
             }
         }
     }
+}
+
+/// One sweep of `dt` (the forcing's step for every particle), keeping Σ|v|² (rules
+/// that use it) and the injected energy (`scale2` = (physical/stored)²) up to
+/// date; the caller raises the majorant to 2·√`fastest`.
+#[inline(always)]
+fn apply_sweep<R, F, const D: usize>(
+    forcing: &F,
+    velocity: &mut [[f64; D]],
+    dt: f64,
+    rng: &mut Stream,
+    sum_v2: &mut f64,
+    counters: &mut Counters,
+    scale2: f64,
+) -> crate::forcing::Sweep
+where
+    R: CollisionRule<D>,
+    F: Forcing,
+    Dim<D>: Geometry,
+{
+    let sweep = forcing.sweep(velocity, dt, rng);
+    if R::NEEDS_MEAN_SQUARE {
+        *sum_v2 += sweep.gain;
+    }
+    counters.injected += 0.5 * sweep.gain * scale2;
+    sweep
 }
 
 /// Whether this forcing is integrated lazily (particles carry update clocks).

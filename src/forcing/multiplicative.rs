@@ -52,7 +52,7 @@
 
 use super::{Forcing, Sweep};
 use crate::geometry::dot;
-use crate::rng::{self, Stream};
+use crate::rng::Stream;
 use rand::RngCore;
 use std::sync::Arc;
 
@@ -62,7 +62,7 @@ pub struct Multiplicative {
     pub strength: f64,
     /// δ of D(v) = D0|v|^(2δ).
     pub delta: f64,
-    /// The largest sub-step h, in physical time.
+    /// The sweep interval h (the sub-step), in physical time.
     pub substep: f64,
     /// |v|^δ = (|v|²)^(δ/2), tabulated.
     power: Arc<PowerTable>,
@@ -93,12 +93,8 @@ impl Forcing for Multiplicative {
     #[inline(always)]
     fn advance<const D: usize>(&self, velocity: &mut [f64; D], dt: f64, rng: &mut Stream) {
         debug_assert_eq!(self.delta, 0.0, "multiplicative driving at δ > 0 is swept");
-        if dt <= 0.0 {
-            return;
-        }
-        let amplitude = (2.0 * self.strength * dt).sqrt();
-        for v in velocity.iter_mut() {
-            *v += amplitude * rng::normal(rng);
+        if dt > 0.0 {
+            super::WhiteNoise::translational(self.strength).advance(velocity, dt, rng);
         }
     }
 

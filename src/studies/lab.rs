@@ -54,9 +54,11 @@ pub struct Lab<'a> {
     /// Told the name of every scene run here, as it starts.
     progress: &'a (dyn Fn(&str) + Sync),
     /// `None`: run here. `Some`: the results of a sharded job's merged rounds.
-    known: Option<HashMap<SceneKey, Stored>>,
-    /// Scenes asked for that no round has run (in the order first asked).
+    known: Option<&'a HashMap<SceneKey, Stored>>,
+    /// Scenes asked for that no round has run (in the order first asked), and
+    /// their keys.
     wanted: Vec<Scene>,
+    wanted_keys: Vec<SceneKey>,
     /// Replaying to find the next round: local work is deferred, not run.
     planning: bool,
     /// Seconds of work already done: here, since the lab was made; replayed, the
@@ -68,13 +70,13 @@ pub struct Lab<'a> {
 impl<'a> Lab<'a> {
     /// Runs every scene here, telling `progress` each one's name.
     pub fn here(progress: &'a (dyn Fn(&str) + Sync)) -> Self {
-        Lab { progress, known: None, wanted: Vec::new(), planning: false, seconds: 0.0, started: Instant::now() }
+        Lab { progress, known: None, wanted: Vec::new(), wanted_keys: Vec::new(), planning: false, seconds: 0.0, started: Instant::now() }
     }
 
     /// Replays a study against the results of a sharded job; `planning` defers local
     /// work (a shard, or a merge finding out whether a round is still to run).
-    pub fn replay(known: HashMap<SceneKey, Stored>, planning: bool) -> Self {
-        Lab { progress: &|_| {}, known: Some(known), wanted: Vec::new(), planning, seconds: 0.0, started: Instant::now() }
+    pub fn replay(known: &'a HashMap<SceneKey, Stored>, planning: bool) -> Self {
+        Lab { progress: &|_| {}, known: Some(known), wanted: Vec::new(), wanted_keys: Vec::new(), planning, seconds: 0.0, started: Instant::now() }
     }
 
     /// The scenes asked for that no round has run: the next round.
@@ -85,7 +87,7 @@ impl<'a> Lab<'a> {
     /// Each scene's report, or why its run stopped (`run::try_run`), with its wall
     /// seconds, in order.
     pub fn try_runs(&mut self, scenes: &[Scene]) -> Result<Vec<Stored>, Halt> {
-        let Some(known) = &self.known else {
+        let Some(known) = self.known else {
             return Ok(scenes
                 .iter()
                 .map(|s| {
@@ -102,8 +104,9 @@ impl<'a> Lab<'a> {
         for (scene, key) in scenes.iter().zip(&keys) {
             if !known.contains_key(key) {
                 missing = true;
-                if !self.wanted.iter().any(|w| SceneKey::of(w) == *key) {
+                if !self.wanted_keys.contains(key) {
                     self.wanted.push(scene.clone());
+                    self.wanted_keys.push(key.clone());
                 }
             }
         }
@@ -187,7 +190,7 @@ pub fn replay_rounds(rounds: Vec<Merged>, study: &dyn Fn(&mut Lab) -> Result<(),
 
 /// The scenes the study asks for that `known` lacks (a planning replay).
 fn plan(known: &HashMap<SceneKey, Stored>, study: &dyn Fn(&mut Lab) -> Result<(), Halt>) -> Result<Vec<Scene>, InputError> {
-    let mut lab = Lab::replay(known.clone(), true);
+    let mut lab = Lab::replay(known, true);
     match study(&mut lab) {
         Err(Halt::Failed(e)) => Err(InputError::new("report", "", e)),
         _ => Ok(lab.wanted),

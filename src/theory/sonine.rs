@@ -49,12 +49,6 @@ pub enum State {
     Cooling,
 }
 
-/// S2 and S3 of x = c² in d dimensions (with S0 = 1 first).
-pub fn sonine_polynomials(x: f64, d: usize) -> [f64; 3] {
-    let s = sonine_basis(x, d, 3);
-    [s[0], s[1], s[2]]
-}
-
 /// The basis (1, S2, …, S_order) of x = c² (generalised Laguerre L_k^(d/2−1) by
 /// their three-term recurrence; S1 is absent: ⟨c²⟩ = d/2 fixes it to 0).
 pub fn sonine_basis(x: f64, d: usize, order: usize) -> Vec<f64> {
@@ -358,14 +352,6 @@ pub fn quadratic(b: &Bilinear, state: State) -> Option<Coefficients> {
     None
 }
 
-/// The first Sonine approximation from the same integrals: a3 = 0 and the p = 4
-/// equation to first order in a2 (van Noije & Ernst 1998, whose closed forms
-/// `theory::a2_heated` and `a2_cooling` are).
-pub fn first(b: &Bilinear, state: State) -> f64 {
-    let e = equations(b, state);
-    -e[0][0] / e[0][1]
-}
-
 /// μ2(a2, a3)/μ2(0, 0): the factor the cooling rate and T_st carry (1 + 3a2/16 in
 /// the first Sonine approximation).
 pub fn cooling_factor(b: &Bilinear, a2: f64, a3: f64) -> f64 {
@@ -435,7 +421,7 @@ mod tests {
             let norm = 2.0 / libm::tgamma(df / 2.0); // |S^(d−1)| π^(−d/2)
             let avg = |a2: f64, a3: f64, p: i32| -> f64 {
                 x.iter().zip(&w).map(|(c, w)| {
-                    let s = sonine_polynomials(c * c, d);
+                    let s = sonine_basis(c * c, d, 3);
                     w * norm * c.powi(d as i32 - 1 + p) * (-c * c).exp() * (1.0 + a2 * s[1] + a3 * s[2])
                 }).sum()
             };
@@ -471,10 +457,10 @@ mod tests {
                 ] {
                     assert!((got / m[0][0] - exact).abs() < 1e-10, "d = {d}, α = {alpha}: {} against {exact}", got / m[0][0]);
                 }
-                let heated = first(&b, State::Heated);
-                let cooling = first(&b, State::Cooling);
-                // The general-order solver at orders 2 and 3 is the same theory.
-                assert!((linear_order(&bilinear(alpha, d, 2), State::Heated)[0] - heated).abs() < 1e-10);
+                // Order 2 of the general solver is the first Sonine approximation.
+                let b2 = bilinear(alpha, d, 2);
+                let (heated, cooling) = (linear_order(&b2, State::Heated)[0], linear_order(&b2, State::Cooling)[0]);
+                // At order 3 it is the linear version of the two-equation system.
                 let l = linear(&b, State::Cooling);
                 let g = linear_order(&b, State::Cooling);
                 assert!((g[0] - l.a2).abs() < 1e-10 && (g[1] - l.a3).abs() < 1e-10, "d = {d}, α = {alpha}: {g:?} against {l:?}");
