@@ -74,16 +74,16 @@ where
         if c.dimension != D || c.velocity.len() != n * D || n < 2 || !spins_ok || !clocks_ok || !pair_ok || !log_ok {
             return None;
         }
-        let velocity = c.velocity.chunks_exact(D).map(|x| x.try_into().unwrap()).collect();
+        let velocity = super::huge_page_vec(c.velocity.chunks_exact(D).map(|x| x.try_into().unwrap()));
         let mut particles = Particles::new(velocity, false, false);
+        particles.clock = super::huge_page_vec(c.clock.iter().copied());
         if R::HAS_SPIN {
             particles.spin = if spin_len == 0 {
                 vec![Default::default(); n]
             } else {
-                c.spin.chunks_exact(spin_len).map(<Dim<D> as Geometry>::spin_from_components).collect()
+                super::huge_page_vec(c.spin.chunks_exact(spin_len).map(<Dim<D> as Geometry>::spin_from_components))
             };
         }
-        particles.clock = c.clock.clone();
         Some(Engine {
             rule,
             forcing: forcing.at_scale(c.log_scale),
@@ -103,9 +103,25 @@ where
         })
     }
 
-    /// 64-bit FNV-1a digest of the replica's whole state (see [`Checkpoint::digest`]).
+    /// 64-bit FNV-1a digest of the replica's whole state, the digest of its
+    /// checkpoint (see [`Checkpoint::digest`]), read in place: at N = 10⁷ a copy of
+    /// the state would double the run's memory.
     pub fn digest(&self) -> u64 {
-        self.checkpoint().digest()
+        let p = &self.particles;
+        State {
+            dimension: D,
+            scalars: [self.density, self.rescale_band, self.time, self.log_scale, self.g_max],
+            last_sweep: self.last_sweep,
+            pending: &self.pending,
+            counters: &self.counters,
+            velocity: p.velocity.as_flattened(),
+            spin: <Dim<D> as Geometry>::flatten_spins(&p.spin),
+            clock: &p.clock,
+            rng: &self.rng,
+            sum_v2: self.sum_v2,
+            restitution: self.restitution.as_ref(),
+        }
+        .digest()
     }
 }
 
@@ -113,24 +129,59 @@ impl Checkpoint {
     /// FNV-1a (64 bit) over the little-endian bytes of every field in a fixed order:
     /// the same bits give the same digest on every platform.
     pub fn digest(&self) -> u64 {
+        State {
+            dimension: self.dimension,
+            scalars: [self.density, self.rescale_band, self.time, self.log_scale, self.g_max],
+            last_sweep: self.last_sweep,
+            pending: &self.pending,
+            counters: &self.counters,
+            velocity: &self.velocity,
+            spin: &self.spin,
+            clock: &self.clock,
+            rng: &self.rng,
+            sum_v2: self.sum_v2,
+            restitution: self.restitution.as_ref(),
+        }
+        .digest()
+    }
+}
+
+/// A replica's state borrowed from an engine or a checkpoint: one digest for both.
+struct State<'a> {
+    dimension: usize,
+    /// Density, rescale band, time, log scale, majorant.
+    scalars: [f64; 5],
+    last_sweep: f64,
+    pending: &'a [(u32, u32)],
+    counters: &'a Counters,
+    velocity: &'a [f64],
+    spin: &'a [f64],
+    clock: &'a [f64],
+    rng: &'a Stream,
+    sum_v2: f64,
+    restitution: Option<&'a RestitutionLog>,
+}
+
+impl State<'_> {
+    fn digest(&self) -> u64 {
         let mut h = Fnv::new();
         h.u64(self.dimension as u64);
-        for x in [self.density, self.rescale_band, self.time, self.log_scale, self.g_max] {
+        for x in self.scalars {
             h.f64(x);
         }
-        let c = &self.counters;
+        let c = self.counters;
         for x in [c.candidates, c.collisions, c.majorant_exceedances, c.rescalings] {
             h.u64(x);
         }
-        for &(i, j) in &self.pending {
+        for &(i, j) in self.pending {
             h.u64(i as u64);
             h.u64(j as u64);
         }
         h.f64(c.worst_exceedance);
         h.f64(c.dissipated);
-        for part in [&self.velocity, &self.spin, &self.clock] {
+        for part in [self.velocity, self.spin, self.clock] {
             h.u64(part.len() as u64);
-            for &x in part.iter() {
+            for &x in part {
                 h.f64(x);
             }
         }
@@ -149,7 +200,7 @@ impl Checkpoint {
         if self.last_sweep != 0.0 {
             h.f64(self.last_sweep);
         }
-        if let Some(log) = &self.restitution {
+        if let Some(log) = self.restitution {
             for x in log.alpha.iter().chain(&log.joint).chain(&log.hill_count) {
                 h.u64(*x);
             }

@@ -62,12 +62,14 @@ impl<const D: usize> Particles<D>
 where
     Dim<D>: Geometry,
 {
+    /// Storage around these velocities (built by the caller with [`huge_page_vec`]
+    /// at large N), with zero spins and clocks if the model has them.
     pub fn new(velocity: Vec<[f64; D]>, spins: bool, clocks: bool) -> Self {
         let n = velocity.len();
         Particles {
             velocity,
-            spin: if spins { vec![Default::default(); n] } else { Vec::new() },
-            clock: if clocks { vec![0.0; n] } else { Vec::new() },
+            spin: if spins { huge_page_vec(std::iter::repeat_n(Default::default(), n)) } else { Vec::new() },
+            clock: if clocks { huge_page_vec(std::iter::repeat_n(0.0, n)) } else { Vec::new() },
         }
     }
 
@@ -188,15 +190,13 @@ where
     pub fn new(rule: R, forcing: F, config: EngineConfig, mut rng: Stream) -> Self {
         assert!(config.particles >= 2 && config.particles <= u32::MAX as usize);
         let sd = config.initial_temperature.sqrt();
-        let mut velocity: Vec<[f64; D]> = (0..config.particles)
-            .map(|_| {
-                let mut v = [0.0; D];
-                for x in v.iter_mut() {
-                    *x = sd * rng::normal(&mut rng);
-                }
-                v
-            })
-            .collect();
+        let mut velocity: Vec<[f64; D]> = huge_page_vec((0..config.particles).map(|_| {
+            let mut v = [0.0; D];
+            for x in v.iter_mut() {
+                *x = sd * rng::normal(&mut rng);
+            }
+            v
+        }));
         // Exactly zero momentum and exactly the initial temperature: a free-cooling
         // run then starts from T0 itself, not from a sample estimate of it (which is
         // off by ~√(2/(Nd)), more than Haff's-law checks can allow).
@@ -496,12 +496,34 @@ where
     /// bound.
     pub fn maintain(&mut self) {
         let mean = mean_velocity(&self.particles.velocity);
+        // The shift and the mean of the shifted velocities in one pass, then the
+        // temperature, Σ|v|² and the majorant in another: three passes over the
+        // velocities instead of six (at N = 10⁷ each streams them from memory), with
+        // the sums of `stored_temperature`, `refresh_sum_v2` and `refresh_majorant`
+        // in their order, so that every bit is as before.
+        let mut shifted_sum = [0.0; D];
         for v in self.particles.velocity.iter_mut() {
             for k in 0..D {
                 v[k] -= mean[k];
+                shifted_sum[k] += v[k];
             }
         }
-        let t = stored_temperature(&self.particles.velocity);
+        let n = self.particles.len() as f64;
+        let centre = shifted_sum.map(|s| s / n);
+        let (mut spread, mut sum_v2, mut max2) = (0.0, 0.0, 0.0f64);
+        for v in &self.particles.velocity {
+            let mut d2 = 0.0;
+            for k in 0..D {
+                let x = (v[k] - centre[k]) * (v[k] - centre[k]);
+                d2 += x;
+                spread += x;
+            }
+            max2 = max2.max(d2);
+            if R::NEEDS_MEAN_SQUARE {
+                sum_v2 += dot(v, v);
+            }
+        }
+        let t = spread / (n * D as f64);
         if F::SCALE_FREE {
             // The stored temperature was in the band one chunk (one collision per
             // particle) ago and cooling removes at most a fraction of the energy per
@@ -513,11 +535,22 @@ where
                 return;
             }
             if !(1.0 / self.rescale_band..=self.rescale_band).contains(&t) {
-                self.rescale(t.sqrt());
+                self.rescale_and_refresh(t.sqrt());
+                return;
             }
         } else if t > 0.0 && !(1.0 / DRIVEN_RESCALE_BAND..=DRIVEN_RESCALE_BAND).contains(&t) {
-            self.rescale(t.sqrt());
+            self.rescale_and_refresh(t.sqrt());
+            return;
         }
+        if R::NEEDS_MEAN_SQUARE {
+            self.sum_v2 = sum_v2;
+        }
+        self.g_max = (2.0 * max2.sqrt()).max(f64::MIN_POSITIVE);
+    }
+
+    /// A renormalisation (rare): the sums are taken again of the rescaled velocities.
+    fn rescale_and_refresh(&mut self, factor: f64) {
+        self.rescale(factor);
         self.refresh_sum_v2();
         self.refresh_majorant();
     }
@@ -657,6 +690,32 @@ mod tests {
         e.maintain();
         assert_eq!(e.run_collisions(2), Err(Frozen));
     }
+}
+
+/// The items in a vector whose memory the kernel is asked to back with huge pages
+/// (Linux transparent huge pages in `madvise` mode) before it is first written: at
+/// N = 10⁷ a candidate's particles otherwise miss the TLB nearly every time. A hint:
+/// it changes no value, and small vectors or other systems ignore it.
+pub fn huge_page_vec<T>(items: impl ExactSizeIterator<Item = T>) -> Vec<T> {
+    let mut v = Vec::with_capacity(items.len());
+    #[cfg(target_os = "linux")]
+    {
+        const HUGE: usize = 2 << 20;
+        let bytes = v.capacity() * std::mem::size_of::<T>();
+        if bytes >= 4 * HUGE {
+            let start = (v.as_ptr() as usize).next_multiple_of(HUGE);
+            let end = (v.as_ptr() as usize + bytes) / HUGE * HUGE;
+            if end > start {
+                // SAFETY: the range lies inside the vector's own allocation; madvise
+                // only advises and its failure is harmless.
+                unsafe {
+                    libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE);
+                }
+            }
+        }
+    }
+    v.extend(items);
+    v
 }
 
 /// A hint to fetch `x`'s cache line; it changes no result.
