@@ -307,6 +307,33 @@ mod tests {
         assert!(chi2 < 43.8);
     }
 
+    /// Value stability (as `rand_distr`'s tests): the first deviates of seed 1,
+    /// replica 0, bit for bit. Every digest and golden file depends on them; a
+    /// change here is a change of the stream (raise `STREAM_VERSION` and follow
+    /// CONTRIBUTING.md's golden workflow), never a refactoring.
+    #[test]
+    fn deviates_are_value_stable() {
+        let mut rng = replica_stream(1, 0);
+        let bits = |x: f64| format!("{:016x}", x.to_bits());
+        let mut got = Vec::new();
+        for _ in 0..3 {
+            got.push(format!("u {}", bits(uniform(&mut rng))));
+            got.push(format!("n {}", bits(normal(&mut rng))));
+            got.push(format!("e {}", bits(exponential(&mut rng))));
+            got.push(format!("s {}", bits(uniform_symmetric(&mut rng))));
+            got.push(format!("g {}", bits(gamma(&mut rng, 2.5))));
+            let (i, j) = distinct_pair(&mut rng, 100_003);
+            got.push(format!("p {i} {j}"));
+        }
+        let expected = [
+            "u 3fd9c2533aa32902", "n bff692b594cbdfe0", "e 3ff36fd0406a43ad", "s bfe1f69608e73dfe", "g 3ffb624431b1e54a", "p 46110 49610",
+            "u 3fc38a1fa15ae2a4", "n 3fff943618cd0e32", "e 400e17656875fca0", "s bfa1250937e3cee0", "g 4002d0fddff80a19", "p 26392 97625",
+            "u 3fdd057befdca9be", "n bff12dcce07d3029", "e 3fe3ffd4c6511c85", "s 3fec9d929f32457e", "g 3ff5e7b32ab80b21", "p 48031 20484",
+        ];
+        println!("{}", got.join("\n"));
+        assert_eq!(got, expected, "the deviates of stream version {STREAM_VERSION} changed");
+    }
+
     #[test]
     fn replicas_and_seeds_give_different_streams() {
         let a = replica_stream(1, 0).next_u64();
