@@ -693,8 +693,9 @@ mod tests {
 }
 
 /// The items in a vector whose memory the kernel is asked to back with huge pages
-/// (Linux transparent huge pages in `madvise` mode) before it is first written: at
-/// N = 10⁷ a candidate's particles otherwise miss the TLB nearly every time. A hint:
+/// (Linux transparent huge pages in `madvise` mode) before it is first written: with
+/// 4 KiB pages the TLB covers a few MB, so at N = 10⁷ a candidate's random particles
+/// would miss it as well as the cache (benches/README.md has what it gained). A hint:
 /// it changes no value, and small vectors or other systems ignore it.
 pub fn huge_page_vec<T>(items: impl ExactSizeIterator<Item = T>) -> Vec<T> {
     let mut v = Vec::with_capacity(items.len());
