@@ -153,32 +153,54 @@ pub fn simpson(f: impl Fn(f64) -> f64, a: f64, b: f64, panels: usize) -> f64 {
 /// A fast particle of speed v meets a slow one and leaves with (1−α)v/2 while its
 /// partner gets (1+α)v/2; a density ∝ v^(−s) is stationary under this loss and gain
 /// (in the scale-invariant state, whose rescaling does not change the exponent) when
-/// F(s) = 1. F is convex; the roots are found by a scan in steps of 0.01 on (2, 60]
-/// and bisection. The physical exponent is the larger root above 3 (PHYSICS.md §6).
+/// F(s) = 1. F is convex, so it has at most two roots: they are found on (2, 60] on
+/// either side of F's minimum. The physical exponent is the larger root above 3
+/// (PHYSICS.md §6).
 pub fn tail_balance_roots(f: impl Fn(f64) -> f64) -> Vec<f64> {
-    let mut roots = Vec::new();
     let g = |s: f64| f(s) - 1.0;
-    let mut a = 2.0 + 1e-9;
-    let mut ga = g(a);
-    while a < 60.0 {
-        let b = a + 0.01;
-        let gb = g(b);
-        if ga == 0.0 {
-            roots.push(a);
-        } else if ga * gb < 0.0 {
-            let (mut lo, mut hi) = (a, b);
-            for _ in 0..60 {
-                let m = 0.5 * (lo + hi);
-                if g(m) * ga > 0.0 {
-                    lo = m;
-                } else {
-                    hi = m;
-                }
-            }
-            roots.push(0.5 * (lo + hi));
+    let (lo, hi) = (2.0 + 1e-9, 60.0);
+    // F is convex (a mixture of exponentials in s): its minimum on [lo, hi] by golden
+    // section, then at most one root on each side of it, by bisection. About 200
+    // evaluations of F, each an integral over μ.
+    let shrink = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut a, mut b) = (lo, hi);
+    let (mut c, mut d) = (b - shrink * (b - a), a + shrink * (b - a));
+    let (mut gc, mut gd) = (g(c), g(d));
+    for _ in 0..80 {
+        if gc < gd {
+            (b, d, gd) = (d, c, gc);
+            c = b - shrink * (b - a);
+            gc = g(c);
+        } else {
+            (a, c, gc) = (c, d, gd);
+            d = a + shrink * (b - a);
+            gd = g(d);
         }
-        a = b;
-        ga = gb;
+    }
+    let minimum = 0.5 * (a + b);
+    let g_min = g(minimum);
+    if g_min >= 0.0 {
+        return if g_min == 0.0 { vec![minimum] } else { Vec::new() };
+    }
+    // g changes sign between x0 and x1; 100 halvings reach the float's resolution.
+    let bisect = |mut x0: f64, mut x1: f64| {
+        let g0 = g(x0);
+        for _ in 0..100 {
+            let m = 0.5 * (x0 + x1);
+            if g(m) * g0 > 0.0 {
+                x0 = m;
+            } else {
+                x1 = m;
+            }
+        }
+        0.5 * (x0 + x1)
+    };
+    let mut roots = Vec::new();
+    if g(lo) > 0.0 {
+        roots.push(bisect(lo, minimum));
+    }
+    if g(hi) > 0.0 {
+        roots.push(bisect(minimum, hi));
     }
     roots
 }
@@ -240,6 +262,44 @@ mod tests {
         assert!((roots[0] - 3.43).abs() < 0.01 && (roots[1] - 6.94).abs() < 0.01);
         let mean_square = mean(&|a| a * a);
         assert!((f(4.0) - (1.0 + mean_square) / 2.0).abs() < 1e-9);
+    }
+
+    /// The roots on either side of F's minimum are those a scan of (2, 60] in steps of
+    /// 0.01 with bisection finds (the method this one replaced, 30 times slower), for
+    /// laws with two roots, one (α ≤ 1: s = 3) and none.
+    #[test]
+    fn tail_balance_roots_match_a_scan() {
+        let scan = |g: &dyn Fn(f64) -> f64| {
+            let mut roots = Vec::new();
+            let mut a = 2.0 + 1e-9;
+            while a < 60.0 {
+                let b = a + 0.01;
+                if g(a) * g(b) < 0.0 {
+                    let (mut lo, mut hi) = (a, b);
+                    for _ in 0..60 {
+                        let m = 0.5 * (lo + hi);
+                        if g(m) * g(a) > 0.0 {
+                            lo = m;
+                        } else {
+                            hi = m;
+                        }
+                    }
+                    roots.push(0.5 * (lo + hi));
+                }
+                a = b;
+            }
+            roots
+        };
+        for (lo, hi) in [(0.0f64, 1.6f64), (0.2, 1.0), (0.9, 1.25), (0.0, 2.5)] {
+            let mean = |f: &dyn Fn(f64) -> f64| simpson(f, lo, hi, 400) / (hi - lo);
+            let f = |s: f64| mean(&|a: f64| libm::pow((1.0 - a).abs() / 2.0, s - 2.0) + libm::pow((1.0 + a) / 2.0, s - 2.0));
+            let (fast, slow) = (tail_balance_roots(f), scan(&|s| f(s) - 1.0));
+            println!("μ uniform on [{lo}, {hi}]: roots {fast:?}, scan {slow:?}");
+            assert_eq!(fast.len(), slow.len());
+            for (x, y) in fast.iter().zip(&slow) {
+                assert!((x - y).abs() < 1e-9, "{x} against {y}");
+            }
+        }
     }
 
     /// δ = 0 reduces the multiplicative T_st to the white-noise one (a2 = 0), and the
