@@ -24,6 +24,7 @@ fn main() {
     let h = &report.histograms["c_x"];
     let bins = h.density.len();
     let p0 = 0.5 * (h.density[bins / 2 - 1] + h.density[bins / 2]);
+    let centre = |b: usize| 0.5 * (h.edges[b] + h.edges[b + 1]);
     let mut worst: (f64, f64) = (0.0, 0.0);
     let mut deepest = f64::INFINITY;
     let mut above = 0;
@@ -34,12 +35,11 @@ fn main() {
             deepest = deepest.min(ratio);
             let relative = h.stderr[b] / h.density[b];
             if relative > worst.0 {
-                worst = (relative, 0.5 * (h.edges[b] + h.edges[b + 1]));
+                worst = (relative, centre(b));
             }
         }
     }
     // Where the positive side crosses the level, log-linearly between bin centres.
-    let centre = |b: usize| 0.5 * (h.edges[b] + h.edges[b + 1]);
     let crossing = (bins / 2..bins - 1).find(|&b| h.density[b] / p0 >= LEVEL && h.density[b + 1] / p0 < LEVEL).map(|b| {
         let (l0, l1) = (libm::log(h.density[b] / p0), libm::log(h.density[b + 1] / p0));
         centre(b) + (libm::log(LEVEL) - l0) / (l1 - l0) * (centre(b + 1) - centre(b))

@@ -148,7 +148,7 @@ fn sweep_figure(path: &Path, title: &str, key: &str, observable: &str, values: &
     }
     let mut series = vec![Series { label: "DSMC".into(), points: measured, error: Some(error), line: false, color: PALETTE[0] }];
     if !theory.is_empty() {
-        series.push(Series { label: "analytic prediction (PHYSICS.md §6)".into(), points: theory, error: None, line: true, color: PALETTE[3] });
+        series.push(Series::line("analytic prediction (PHYSICS.md §6)", theory, PALETTE[3]));
     }
     plot(path, title, key, observable, &series)
 }

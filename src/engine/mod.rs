@@ -238,8 +238,7 @@ where
             sum_v2: 0.0,
             restitution: R::LOGS_RESTITUTION.then(|| RestitutionLog::new(R::NEEDS_MEAN_SQUARE)),
         };
-        engine.refresh_sum_v2();
-        engine.refresh_majorant();
+        engine.refresh_sums();
         engine
     }
 
@@ -497,10 +496,8 @@ where
     pub fn maintain(&mut self) {
         let mean = mean_velocity(&self.particles.velocity);
         // The shift and the mean of the shifted velocities in one pass, then the
-        // temperature, Σ|v|² and the majorant in another: three passes over the
-        // velocities instead of six (at N = 10⁷ each streams them from memory), with
-        // the sums of `stored_temperature`, `refresh_sum_v2` and `refresh_majorant`
-        // in their order, so that every bit is as before.
+        // temperature, Σ|v|² and the majorant in another (`spread_about`): three
+        // passes over the velocities, which at N = 10⁷ each stream from memory.
         let mut shifted_sum = [0.0; D];
         for v in self.particles.velocity.iter_mut() {
             for k in 0..D {
@@ -510,20 +507,8 @@ where
         }
         let n = self.particles.len() as f64;
         let centre = shifted_sum.map(|s| s / n);
-        let (mut spread, mut sum_v2, mut max2) = (0.0, 0.0, 0.0f64);
-        for v in &self.particles.velocity {
-            let mut d2 = 0.0;
-            for k in 0..D {
-                let x = (v[k] - centre[k]) * (v[k] - centre[k]);
-                d2 += x;
-                spread += x;
-            }
-            max2 = max2.max(d2);
-            if R::NEEDS_MEAN_SQUARE {
-                sum_v2 += dot(v, v);
-            }
-        }
-        let t = spread / (n * D as f64);
+        let sums = spread_about(&self.particles.velocity, &centre, R::NEEDS_MEAN_SQUARE);
+        let t = sums.spread / (n * D as f64);
         if F::SCALE_FREE {
             // The stored temperature was in the band one chunk (one collision per
             // particle) ago and cooling removes at most a fraction of the energy per
@@ -535,24 +520,16 @@ where
                 return;
             }
             if !(1.0 / self.rescale_band..=self.rescale_band).contains(&t) {
-                self.rescale_and_refresh(t.sqrt());
+                self.rescale(t.sqrt());
+                self.refresh_sums();
                 return;
             }
         } else if t > 0.0 && !(1.0 / DRIVEN_RESCALE_BAND..=DRIVEN_RESCALE_BAND).contains(&t) {
-            self.rescale_and_refresh(t.sqrt());
+            self.rescale(t.sqrt());
+            self.refresh_sums();
             return;
         }
-        if R::NEEDS_MEAN_SQUARE {
-            self.sum_v2 = sum_v2;
-        }
-        self.g_max = (2.0 * max2.sqrt()).max(f64::MIN_POSITIVE);
-    }
-
-    /// A renormalisation (rare): the sums are taken again of the rescaled velocities.
-    fn rescale_and_refresh(&mut self, factor: f64) {
-        self.rescale(factor);
-        self.refresh_sum_v2();
-        self.refresh_majorant();
+        self.set_sums(&sums);
     }
 
     /// Divides every stored velocity and spin by `factor` (the physical state is
@@ -573,25 +550,20 @@ where
         self.counters.rescalings += 1;
     }
 
-    /// Recomputes Σ|v|² exactly (it is updated incrementally between maintenances).
-    fn refresh_sum_v2(&mut self) {
-        if R::NEEDS_MEAN_SQUARE {
-            self.sum_v2 = self.particles.velocity.iter().map(|v| dot(v, v)).sum();
-        }
+    /// Σ|v|² (it is updated incrementally between maintenances) and the majorant
+    /// 2 max|v − V|, recomputed exactly.
+    fn refresh_sums(&mut self) {
+        let mean = mean_velocity(&self.particles.velocity);
+        let sums = spread_about(&self.particles.velocity, &mean, R::NEEDS_MEAN_SQUARE);
+        self.set_sums(&sums);
     }
 
-    fn refresh_majorant(&mut self) {
-        let mean = mean_velocity(&self.particles.velocity);
-        let mut max2: f64 = 0.0;
-        for v in &self.particles.velocity {
-            let mut d2 = 0.0;
-            for k in 0..D {
-                d2 += (v[k] - mean[k]) * (v[k] - mean[k]);
-            }
-            max2 = max2.max(d2);
+    fn set_sums(&mut self, sums: &Spread) {
+        if R::NEEDS_MEAN_SQUARE {
+            self.sum_v2 = sums.sum_v2;
         }
         // A gas at rest (all speeds zero) still needs a positive rate.
-        self.g_max = (2.0 * max2.sqrt()).max(f64::MIN_POSITIVE);
+        self.g_max = (2.0 * sums.max2.sqrt()).max(f64::MIN_POSITIVE);
     }
 
     /// Velocities up to the present (lazy forcings are synchronised first).
@@ -751,12 +723,33 @@ pub fn mean_velocity<const D: usize>(velocity: &[[f64; D]]) -> [f64; D] {
 
 /// ⟨|v − V|²⟩/d of stored velocities.
 fn stored_temperature<const D: usize>(velocity: &[[f64; D]]) -> f64 {
-    let mean = mean_velocity(velocity);
-    let mut s = 0.0;
+    spread_about(velocity, &mean_velocity(velocity), false).spread / (velocity.len() * D) as f64
+}
+
+/// What one pass over the velocities gives: Σ|v − c|², Σ|v|² and max|v − c|².
+struct Spread {
+    spread: f64,
+    /// Σ|v|² (0 unless asked for).
+    sum_v2: f64,
+    max2: f64,
+}
+
+/// The sums behind the temperature, the running Σ|v|² and the majorant, in one pass
+/// and in a fixed order (Σ|v − c|² component by component in particle order), so
+/// that a maintenance and a fresh start give the same bits.
+fn spread_about<const D: usize>(velocity: &[[f64; D]], centre: &[f64; D], with_sum_v2: bool) -> Spread {
+    let mut sums = Spread { spread: 0.0, sum_v2: 0.0, max2: 0.0 };
     for v in velocity {
+        let mut d2 = 0.0;
         for k in 0..D {
-            s += (v[k] - mean[k]) * (v[k] - mean[k]);
+            let x = (v[k] - centre[k]) * (v[k] - centre[k]);
+            d2 += x;
+            sums.spread += x;
+        }
+        sums.max2 = sums.max2.max(d2);
+        if with_sum_v2 {
+            sums.sum_v2 += dot(v, v);
         }
     }
-    s / (velocity.len() * D) as f64
+    sums
 }

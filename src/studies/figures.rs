@@ -24,14 +24,8 @@ fn references(c_max: f64, f: &dyn Fn(f64) -> f64) -> [Series; 2] {
     let (a, beta) = theory::stretched_exponential(1.5);
     let stretched = |c: f64| a * libm::exp(-beta * libm::pow(c.abs(), 1.5));
     [
-        Series { label: "Gaussian".into(), points: grid.iter().map(|&c| (c, f(theory::gaussian_marginal(c)))).filter(|p| p.1.is_finite()).collect(), error: None, line: true, color: PALETTE[3] },
-        Series {
-            label: "stretched exponential, ν = 3/2".into(),
-            points: grid.iter().map(|&c| (c, f(stretched(c)))).filter(|p| p.1.is_finite()).collect(),
-            error: None,
-            line: true,
-            color: PALETTE[4],
-        },
+        Series::line("Gaussian", grid.iter().map(|&c| (c, f(theory::gaussian_marginal(c)))).filter(|p| p.1.is_finite()).collect(), PALETTE[3]),
+        Series::line("stretched exponential, ν = 3/2", grid.iter().map(|&c| (c, f(stretched(c)))).filter(|p| p.1.is_finite()).collect(), PALETTE[4]),
     ]
 }
 
@@ -105,13 +99,7 @@ pub fn mu_loglog(path: &Path, title: &str, runs: &[(String, &Histogram)]) -> Res
         series.push(Series { label: label.clone(), points, error: None, line: false, color: run_color(k) });
     }
     if let Some((x0, y0)) = anchor {
-        series.push(Series {
-            label: "α^(−3)".into(),
-            points: [0.0, x0 + 1.0].iter().map(|x| (*x, y0 - 3.0 * (x - x0))).collect(),
-            error: None,
-            line: true,
-            color: PALETTE[3],
-        });
+        series.push(Series::line("α^(−3)", [0.0, x0 + 1.0].iter().map(|x| (*x, y0 - 3.0 * (x - x0))).collect(), PALETTE[3]));
     }
     plot(path, title, "log10 α", "log10 μ(α)", &series)
 }

@@ -14,6 +14,13 @@ pub struct Series {
     pub color: RGBColor,
 }
 
+impl Series {
+    /// A theory curve: a line through `points`, without error bars.
+    pub fn line(label: impl Into<String>, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
+        Series { label: label.into(), points, error: None, line: true, color }
+    }
+}
+
 /// Blue, red, green, black, orange, purple, brown.
 pub const PALETTE: [RGBColor; 7] = [
     RGBColor(31, 119, 180),

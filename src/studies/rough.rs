@@ -132,12 +132,12 @@ fn ratio_figure(path: &Path, title: &str, d: usize, cooling: bool, rows: &[Row])
         if cooling {
             let curve: Vec<(f64, f64)> =
                 (-45..=100).map(|j| j as f64 / 100.0).filter_map(|at| maxwellian_ratio(d, an, at, true).map(|r| (at, r))).collect();
-            series.push(Series { label: format!("Maxwellian, α_n = {an}"), points: curve, error: None, line: true, color });
+            series.push(Series::line(format!("Maxwellian, α_n = {an}"), curve, color));
         }
     }
     if !cooling {
         let curve: Vec<(f64, f64)> = (-45..=100).map(|j| j as f64 / 100.0).filter_map(|at| maxwellian_ratio(d, 0.7, at, false).map(|r| (at, r))).collect();
-        series.push(Series { label: "Maxwellian q(1+α_t)/(1+2q−α_t), any α_n".into(), points: curve, error: None, line: true, color: PALETTE[3] });
+        series.push(Series::line("Maxwellian q(1+α_t)/(1+2q−α_t), any α_n", curve, PALETTE[3]));
     }
     plot(path, title, "α_t", "T_rot / T_tr", &series)
 }

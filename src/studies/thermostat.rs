@@ -131,20 +131,8 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
     let mut series = Vec::new();
     for d in 1..=3 {
         series.push(measured_series(&scans[d - 1], d, |p| (p.a2, p.se)));
-        series.push(Series {
-            label: format!("d = {d}, first Sonine"),
-            points: (0..=70).map(|k| 0.3 + 0.01 * k as f64).map(|a| (a, theory::a2_heated(a, d))).collect(),
-            error: None,
-            line: true,
-            color: PALETTE[d - 1],
-        });
-        series.push(Series {
-            label: format!("d = {d}, second Sonine"),
-            points: (0..=35).map(|k| 0.3 + 0.02 * k as f64).map(|a| (a, second(a, d).0)).collect(),
-            error: None,
-            line: true,
-            color: PALETTE[d + 2],
-        });
+        series.push(Series::line(format!("d = {d}, first Sonine"), (0..=70).map(|k| 0.3 + 0.01 * k as f64).map(|a| (a, theory::a2_heated(a, d))).collect(), PALETTE[d - 1]));
+        series.push(Series::line(format!("d = {d}, second Sonine"), (0..=35).map(|k| 0.3 + 0.02 * k as f64).map(|a| (a, second(a, d).0)).collect(), PALETTE[d + 2]));
     }
     plot(&out.join("thermostat-a2.svg"), "a2 of the white-noise steady state", "restitution coefficient α", "a2", &series)?;
     let _ = writeln!(md, "\n![a2 against α](thermostat-a2.svg)\n");
@@ -161,13 +149,7 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
     let mut a3_series = Vec::new();
     for d in 1..=3 {
         a3_series.push(measured_series(&scans[d - 1], d, |p| (p.a3, p.a3_se)));
-        a3_series.push(Series {
-            label: format!("d = {d}, second Sonine"),
-            points: (0..=35).map(|k| 0.3 + 0.02 * k as f64).map(|a| (a, second(a, d).1)).collect(),
-            error: None,
-            line: true,
-            color: PALETTE[d - 1],
-        });
+        a3_series.push(Series::line(format!("d = {d}, second Sonine"), (0..=35).map(|k| 0.3 + 0.02 * k as f64).map(|a| (a, second(a, d).1)).collect(), PALETTE[d - 1]));
     }
     plot(&out.join("thermostat-a3.svg"), "a3 of the white-noise steady state", "restitution coefficient α", "a3", &a3_series)?;
     let _ = writeln!(md, "\n![a3 against α](thermostat-a3.svg)\n");
@@ -290,7 +272,7 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
         "log10 T",
         &[
             Series { label: "DSMC".into(), points: measured, error: None, line: false, color: PALETTE[0] },
-            Series { label: "Haff, ζ from measured a2".into(), points: curve, error: None, line: true, color: PALETTE[1] },
+            Series::line("Haff, ζ from measured a2", curve, PALETTE[1]),
         ],
     )?;
     let _ = writeln!(md, "\n![Haff's law](haff.svg)\n");
@@ -313,19 +295,17 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
                 line: false,
                 color: PALETTE[0],
             },
-            Series {
-                label: "∝ time^(−1/2)".into(),
-                points: samples_ladder
+            Series::line(
+                "∝ time^(−1/2)",
+                samples_ladder
                     .iter()
                     .map(|x| {
                         let last = samples_ladder.last().unwrap();
                         (x.wall_seconds.log10(), (last.stderr * (last.wall_seconds / x.wall_seconds).sqrt()).log10())
                     })
                     .collect(),
-                error: None,
-                line: true,
-                color: PALETTE[1],
-            },
+                PALETTE[1],
+            ),
         ],
     )?;
     let particles_ladder = ladder("particles");
@@ -338,8 +318,8 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
     }];
     if let Some(x) = c.extrapolation {
         let top = particles_ladder.iter().map(|p| 1.0 / p.particles as f64).fold(0.0, f64::max);
-        bias.push(Series { label: "fit v∞ + b/N".into(), points: vec![(0.0, x.value), (top, x.value + x.slope * top)], error: None, line: true, color: PALETTE[1] });
-        bias.push(Series { label: "first Sonine".into(), points: vec![(0.0, theory::a2_heated(0.8, 2)), (top, theory::a2_heated(0.8, 2))], error: None, line: true, color: PALETTE[3] });
+        bias.push(Series::line("fit v∞ + b/N", vec![(0.0, x.value), (top, x.value + x.slope * top)], PALETTE[1]));
+        bias.push(Series::line("first Sonine", vec![(0.0, theory::a2_heated(0.8, 2)), (top, theory::a2_heated(0.8, 2))], PALETTE[3]));
     }
     plot(&out.join("convergence-bias.svg"), "a2, d = 2, α = 0.8: finite-N bias", "1/N", "a2", &bias)?;
     let _ = writeln!(md, "![error against time](convergence-time.svg)\n\n![bias against 1/N](convergence-bias.svg)\n");
