@@ -169,7 +169,7 @@ impl ImpactSampler<2> for Dim<2> {
     /// uniform on (−1, 1): no trigonometric function is needed.
     #[inline(always)]
     fn impact(rng: &mut Stream, g: &[f64; 2], g_norm: f64) -> ([f64; 2], f64) {
-        let s = rng::uniform_symmetric(rng);
+        let s = rng::symmetric32(rng);
         let c = (1.0 - s * s).sqrt();
         let (x, y) = (g[0] / g_norm, g[1] / g_norm);
         ([c * x - s * y, s * x + c * y], g_norm * c)
@@ -184,8 +184,7 @@ impl ImpactSampler<3> for Dim<3> {
     #[inline(always)]
     fn impact(rng: &mut Stream, g: &[f64; 3], g_norm: f64) -> ([f64; 3], f64) {
         let (a, b, r2) = loop {
-            let a = rng::uniform_symmetric(rng);
-            let b = rng::uniform_symmetric(rng);
+            let (a, b) = rng::symmetric32_pair(rng);
             let r2 = a * a + b * b;
             if r2 < 1.0 {
                 break (a, b, r2);

@@ -1,7 +1,7 @@
 //! The only source of randomness: one ChaCha8 stream per (seed, replica), and the
 //! few deviates the engine draws from it.
 //!
-//! Every deviate is built here from raw `u64` words, so the values a seed produces
+//! Every deviate is built here from raw 32- and 64-bit words, so the values a seed produces
 //! depend only on `rand_chacha` (pinned) and on this file, never on the
 //! implementation of `rand`'s distributions. Transcendental functions go through
 //! the pure-Rust `libm` crate, so the stream of deviates is the same on every
@@ -13,7 +13,7 @@ use rand_chacha::ChaCha8Rng;
 /// Version of the random stream and of what the engine draws from it: raise it with
 /// every change that alters a digest (CONTRIBUTING.md), so that checkpoints of an
 /// older build are refused instead of resumed into different numbers.
-pub const STREAM_VERSION: u32 = 3;
+pub const STREAM_VERSION: u32 = 4;
 
 /// The generator type of every replica.
 pub type Stream = ChaCha8Rng;
@@ -41,6 +41,10 @@ pub fn auxiliary_stream(main: &Stream) -> Stream {
 
 const TWO_POW_M53: f64 = 1.0 / (1u64 << 53) as f64;
 const TWO_POW_M52: f64 = 1.0 / (1u64 << 52) as f64;
+const TWO_POW_M32: f64 = 1.0 / (1u64 << 32) as f64;
+const TWO_POW_M31: f64 = 1.0 / (1u64 << 31) as f64;
+const TWO_POW_M24: f64 = 1.0 / (1u64 << 24) as f64;
+const TWO_POW_M23: f64 = 1.0 / (1u64 << 23) as f64;
 
 /// Uniform on [0, 1) with 53 random bits.
 #[inline(always)]
@@ -48,23 +52,41 @@ pub fn uniform(rng: &mut Stream) -> f64 {
     (rng.next_u64() >> 11) as f64 * TWO_POW_M53
 }
 
+/// Uniform on the open interval (0, 1) from one 32-bit word, for the tests of the hot
+/// loop against a probability (acceptance of a candidate, a ziggurat wedge): half the
+/// random words of [`uniform`], and a probability is resolved to 2⁻³², far below
+/// any statistical error a run can reach.
+#[inline(always)]
+pub fn uniform32(rng: &mut Stream) -> f64 {
+    (rng.next_u32() as f64 + 0.5) * TWO_POW_M32
+}
+
+/// Uniform on the open interval (−1, 1) from one 32-bit word, symmetric about 0 (the
+/// sine of the 2D impact angle).
+#[inline(always)]
+pub fn symmetric32(rng: &mut Stream) -> f64 {
+    symmetric_from_bits(rng.next_u32())
+}
+
+/// Two independent uniforms on (−1, 1) from the halves of one 64-bit word (a point
+/// of the square, for the 3D impact direction).
+#[inline(always)]
+pub fn symmetric32_pair(rng: &mut Stream) -> (f64, f64) {
+    let word = rng.next_u64();
+    (symmetric_from_bits((word >> 32) as u32), symmetric_from_bits(word as u32))
+}
+
+/// Maps a 32-bit word to the cell midpoints of (−1, 1), symmetric about 0.
+#[inline(always)]
+fn symmetric_from_bits(bits: u32) -> f64 {
+    (bits as f64 + 0.5) * TWO_POW_M31 - 1.0
+}
+
 /// Uniform on the open interval (0, 1) with 52 random bits: safe as the argument of
 /// a logarithm ((2⁵² − 1 + 1/2)·2⁻⁵² = 1 − 2⁻⁵³ is exact, so 1 is never reached).
 #[inline(always)]
 pub fn uniform_open(rng: &mut Stream) -> f64 {
     ((rng.next_u64() >> 12) as f64 + 0.5) * TWO_POW_M52
-}
-
-/// Uniform on the open interval (-1, 1).
-#[inline(always)]
-pub fn uniform_symmetric(rng: &mut Stream) -> f64 {
-    symmetric_from_bits(rng.next_u64())
-}
-
-/// Maps the high 52 bits of a word to (-1, 1), symmetric about 0.
-#[inline(always)]
-fn symmetric_from_bits(bits: u64) -> f64 {
-    ((bits >> 12) as f64 + 0.5) * TWO_POW_M52 * 2.0 - 1.0
 }
 
 /// Exact uniform index in [0, n) from a 32-bit word (Lemire 2019, "Fast random
@@ -125,10 +147,20 @@ const EXP_R: f64 = 7.697_117_470_131_05;
 
 /// One draw of a 256-layer ziggurat for a monotone decreasing density f on [0, ∞)
 /// (Marsaglia & Tsang, J. Stat. Softw. 5(8), 2000; the one-word variant of Doornik,
-/// "An improved ziggurat method", 2005, as in `rand_distr`): the low 8 bits of a word
-/// pick the layer, the high 52 bits the abscissa. `x[0] = v/f(r)` (the base strip
-/// with its tail), `x[1] = r`, `x[i+1] = f⁻¹(v/x[i] + f(x[i]))` (equal areas v),
-/// `x[256] = 0`. Returns `None` for the base strip's tail, which the caller samples.
+/// "An improved ziggurat method", 2005, as in `rand_distr`): the low 8 bits of a
+/// 32-bit word pick the layer, its high 24 bits the abscissa. `x[0] = v/f(r)` (the
+/// base strip with its tail), `x[1] = r`, `x[i+1] = f⁻¹(v/x[i] + f(x[i]))` (equal
+/// areas v), `x[256] = 0`. Returns `Err(u)` for the base strip's tail, which the
+/// caller samples.
+///
+/// Why 24 bits are enough: within a layer the abscissa takes the 2²⁴ cell midpoints
+/// (2k+1)/2²⁴ of [0, 1) (of (−1, 1) for a symmetric law, symmetric about 0) instead
+/// of a continuum. The midpoint rule makes the layer's second moment low by a
+/// relative 2⁻⁴⁸, and a layer's split between rectangle and wedge is off by at most
+/// one cell, 2⁻²⁴ of one layer's 2⁻⁸ of the mass: the law differs from the exact one
+/// by less than 10⁻⁹ in any probability, against a statistical error ≥ 10⁻⁶ in the
+/// longest run this crate makes. One 32-bit word per deviate instead of a 64-bit one
+/// halves the random words of the lazy kicks (measured: benches/README.md).
 #[inline(always)]
 fn ziggurat(
     rng: &mut Stream,
@@ -138,9 +170,10 @@ fn ziggurat(
     density: impl Fn(f64) -> f64,
 ) -> Result<f64, f64> {
     loop {
-        let bits = rng.next_u64();
+        let bits = rng.next_u32();
         let i = (bits & 0xff) as usize;
-        let u = if symmetric { symmetric_from_bits(bits) } else { ((bits >> 12) as f64 + 0.5) * TWO_POW_M52 };
+        let cell = (bits >> 8) as f64 + 0.5;
+        let u = if symmetric { cell * TWO_POW_M23 - 1.0 } else { cell * TWO_POW_M24 };
         let z = u * x[i];
         if z.abs() < x[i + 1] {
             return Ok(z);
@@ -148,7 +181,7 @@ fn ziggurat(
         if i == 0 {
             return Err(u);
         }
-        if f[i + 1] + (f[i] - f[i + 1]) * uniform(rng) < density(z) {
+        if f[i + 1] + (f[i] - f[i + 1]) * uniform32(rng) < density(z) {
             return Ok(z);
         }
     }
@@ -307,10 +340,36 @@ mod tests {
         assert!(chi2 < 43.8);
     }
 
+    /// The 32-bit uniforms take the cell midpoints of their interval: in range, the
+    /// symmetric ones symmetric about 0, and mean and variance those of the uniform
+    /// law (1/2 and 1/12 on (0, 1), 0 and 1/3 on (−1, 1), stderr √(var/n) of the
+    /// mean and √((m4 − var²)/n) of the variance, 5 of them).
+    #[test]
+    fn uniforms_from_32_bits() {
+        assert_eq!(symmetric_from_bits(0), -symmetric_from_bits(u32::MAX));
+        assert!(symmetric_from_bits(u32::MAX) < 1.0 && symmetric_from_bits(0) > -1.0);
+        let n = 1_000_000;
+        let mut rng = replica_stream(12, 0);
+        for (name, mean, var, m4, draw) in [
+            ("uniform32", 0.5, 1.0 / 12.0, 1.0 / 80.0, uniform32 as fn(&mut Stream) -> f64),
+            ("symmetric32", 0.0, 1.0 / 3.0, 1.0 / 5.0, symmetric32 as fn(&mut Stream) -> f64),
+        ] {
+            let xs: Vec<f64> = (0..n).map(|_| draw(&mut rng)).collect();
+            assert!(xs.iter().all(|x| if mean == 0.0 { x.abs() < 1.0 } else { *x > 0.0 && *x < 1.0 }));
+            let m = xs.iter().sum::<f64>() / n as f64;
+            let v = xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n as f64;
+            let (se_m, se_v) = ((var / n as f64).sqrt(), ((m4 - var * var) / n as f64).sqrt());
+            println!("{name}: mean {m:.5} (expect {mean} ± {se_m:.5}), variance {v:.5} (expect {var:.5} ± {se_v:.5})");
+            assert!((m - mean).abs() < 5.0 * se_m && (v - var).abs() < 5.0 * se_v);
+        }
+    }
+
     /// Value stability (as `rand_distr`'s tests): the first deviates of seed 1,
-    /// replica 0, bit for bit. Every digest and golden file depends on them; a
-    /// change here is a change of the stream (raise `STREAM_VERSION` and follow
-    /// CONTRIBUTING.md's golden workflow), never a refactoring.
+    /// replica 0, bit for bit (53- and 32-bit uniforms, normal, exponential, 32-bit
+    /// symmetric uniforms alone and in a pair, Gamma, pair of indices). Every digest
+    /// and golden file depends on them; a change here is a change of the stream
+    /// (raise `STREAM_VERSION` and follow CONTRIBUTING.md's golden workflow), never a
+    /// refactoring.
     #[test]
     fn deviates_are_value_stable() {
         let mut rng = replica_stream(1, 0);
@@ -318,17 +377,20 @@ mod tests {
         let mut got = Vec::new();
         for _ in 0..3 {
             got.push(format!("u {}", bits(uniform(&mut rng))));
+            got.push(format!("w {}", bits(uniform32(&mut rng))));
             got.push(format!("n {}", bits(normal(&mut rng))));
             got.push(format!("e {}", bits(exponential(&mut rng))));
-            got.push(format!("s {}", bits(uniform_symmetric(&mut rng))));
+            got.push(format!("s {}", bits(symmetric32(&mut rng))));
+            let (a, b) = symmetric32_pair(&mut rng);
+            got.push(format!("q {} {}", bits(a), bits(b)));
             got.push(format!("g {}", bits(gamma(&mut rng, 2.5))));
             let (i, j) = distinct_pair(&mut rng, 100_003);
             got.push(format!("p {i} {j}"));
         }
         let expected = [
-            "u 3fd9c2533aa32902", "n bff692b594cbdfe0", "e 3ff36fd0406a43ad", "s bfe1f69608e73dfe", "g 3ffb624431b1e54a", "p 46110 49610",
-            "u 3fc38a1fa15ae2a4", "n 3fff943618cd0e32", "e 400e17656875fca0", "s bfa1250937e3cee0", "g 4002d0fddff80a19", "p 26392 97625",
-            "u 3fdd057befdca9be", "n bff12dcce07d3029", "e 3fe3ffd4c6511c85", "s 3fec9d929f32457e", "g 3ff5e7b32ab80b21", "p 48031 20484",
+            "u 3fd9c2533aa32902", "w 3fef81d1cd700000", "n bfe83232ee532810", "e 3fdb8129323f2a02", "s 3fc8b82b03800000", "q bfe1f69608e00000 bfccf7f2bd800000", "g 40081abaa47ba23b", "p 49610 71063",
+            "u 3fe6b8a911cec13b", "w 3fc38a1fa1400000", "n c0034e2203813945", "e 400ac5a23b872b9f", "s bfe4dfe5bde00000", "q bfee3cef23a00000 3fda72a858400000", "g 4000dd946cf07983", "p 9946 83540",
+            "u 3fd0e40682fe7a78", "w 3fdca9bef8a00000", "n bfba4bbf1a7c3b16", "e 3ffaf978c148c244", "s bfdc217712c00000", "q 3fef6d130c600000 bfeda6f208a00000", "g 4011e798747d3fe3", "p 25779 94714",
         ];
         println!("{}", got.join("\n"));
         assert_eq!(got, expected, "the deviates of stream version {STREAM_VERSION} changed");

@@ -259,7 +259,11 @@ where
 /// Runs 8 replicas of a rough or Walton scene (engine-level, as `run` does: chunks of
 /// half a collision per particle with maintenance), and at each of 100 snapshots
 /// after `warmup` collisions per particle evaluates [`moments`] over 20 000 pairs.
-/// Returns, per replica, (Σ ΔΣ|w|² / Σ gain, (ΣΔΣ|w|²/Σw²)/(ΣΔΣ|v|²/Σv²), mean T_rot/T_tr).
+/// Returns, per replica, (Σ ΔΣ|w|² / Σ gain, Σ(ΔΣ|w|²/Σw²) / Σ(ΔΣ|v|²/Σv²), mean
+/// T_rot/T_tr), the sums over the snapshots. The cooling ratio is a ratio of the
+/// sums, not a mean of per-snapshot ratios: that mean is biased where one snapshot's
+/// translational cooling rate fluctuates strongly (+11 % in 3D and +4 % in 2D at
+/// α_n = 0.9, α_t = 1, ten seeds each, against 1.01 ± 0.01 for the ratio of sums).
 #[allow(clippy::too_many_arguments)]
 fn replica_moments<R, F, const D: usize>(rule: R, forcing: F, beta_of: &dyn Fn(f64, f64) -> f64, alpha_n: f64, initial_temperature: f64, warmup: f64, seed: u64) -> Vec<(f64, f64, f64)>
 where
@@ -276,7 +280,7 @@ where
             let mut engine = Engine::<R, F, D>::new(rule.clone(), forcing.clone(), config, replica_stream(seed, replica));
             let mut mc = replica_stream(seed, 1000 + replica);
             let mut total = Moments::default();
-            let (mut ratio, mut cooling) = (0.0, 0.0);
+            let (mut ratio, mut spin_cooling, mut cooling) = (0.0, 0.0, 0.0);
             let samples = 100;
             let warm = (2.0 * warmup) as usize;
             for k in 0..(warm + samples) {
@@ -288,11 +292,12 @@ where
                 let snap = engine.snapshot();
                 let m = moments::<D>(snap.velocity, snap.spin, beta_of, alpha_n, q, 20_000, &mut mc);
                 ratio += (q * m.w2 / d_rot) / (m.v2 / D as f64) / samples as f64;
-                cooling += (m.dw2 / m.w2) / (m.dv2 / m.v2) / samples as f64;
+                spin_cooling += m.dw2 / m.w2;
+                cooling += m.dv2 / m.v2;
                 total.dw2 += m.dw2;
                 total.gain += m.gain;
             }
-            (total.dw2 / total.gain, cooling, ratio)
+            (total.dw2 / total.gain, spin_cooling / cooling, ratio)
         })
         .collect()
 }

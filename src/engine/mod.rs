@@ -382,7 +382,7 @@ where
                 g[k] = vi[k] - vj[k];
             }
             let g2 = dot(&g, &g);
-            let u = rng::uniform(rng) * bound;
+            let u = rng::uniform32(rng) * bound;
             if u * u >= g2 {
                 rejections += 1;
                 continue;
