@@ -784,6 +784,26 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
         }
         observables.insert("energy_drift_rate", d.rate);
     }
+    // Random restitution with a power-law tail P(v) ~ |v|^(−s) (s the larger root of
+    // F(s) = 1): the moment ⟨v^k⟩ exists only for k < s − 1, and the time average of
+    // v^k has a standard error only if ⟨v^2k⟩ does, 2k < s − 1. Beyond, the printed
+    // value would describe no population value, or its error bar no standard error
+    // (a2 of μ uniform on [0, 1.6], s = 6.94, scatters between seeds by many times
+    // its stated error), so it is not measured and the reason says so.
+    let power_law = if random_rule(scene) { predictions(scene).into_iter().find(|(name, _, _)| *name == "power_law_exponent") } else { None };
+    if let Some((_, s, _)) = power_law {
+        for (name, order) in [("a2", 4.0), ("kurtosis", 4.0), ("a3", 6.0)] {
+            if !observables.get(name).is_some_and(|e| e.mean.is_finite()) {
+                continue;
+            }
+            let diverging = if s <= order + 1.0 { order } else if s <= 2.0 * order + 1.0 { 2.0 * order } else { continue };
+            observables.insert(name, observe::Estimate::missing());
+            missing.push((
+                name,
+                format!("⟨v^{diverging}⟩ diverges for the tail |v|^(−s), s = {s:.3} (the larger root of F(s) = 1, PHYSICS.md §6): {}", if diverging == order { "the moment does not exist" } else { "its time average has no standard error" }),
+            ));
+        }
+    }
     let trajectory = Some(observe::trajectory(&recorders));
     let theory = reduced_predictions(scene).into_iter().map(|(k, v, _)| (k, v)).collect();
     let mut totals = Counters::default();

@@ -32,6 +32,14 @@ fn power_law_tail_matches_the_fast_particle_balance() {
             println!("  μ = U[{lo}, {hi}]: Hill at |c| > {}: {:.3} ± {:.3} ({} values)", h.threshold, h.exponent.mean, h.exponent.stderr, h.count);
         }
         check(&format!("μ = U[{lo}, {hi}] power-law exponent vs larger root of F(s) = 1"), e.mean, e.stderr, root, 3.0, 0.3);
+        // With s < 9 the time average of v⁴ has no standard error, and ⟨v⁶⟩ has none
+        // (s < 13) or does not exist (s < 7): a2, kurtosis and a3 are not measured,
+        // and the report says why.
+        for name in ["a2", "kurtosis", "a3"] {
+            let why = r.not_measured.get(name).cloned().unwrap_or_default();
+            println!("  μ = U[{lo}, {hi}], s = {root:.3}: {name}: {why}");
+            assert!(r.observables[name].mean.is_nan() && why.contains("diverges"), "{name} of a tail |v|^(−{root:.2}) must not be reported");
+        }
     }
 }
 
