@@ -163,6 +163,9 @@ fn json_contract() {
         assert!(v.get(key).is_some(), "missing {key}");
     }
     assert_eq!(v["scene"]["collision"]["alpha"], 0.75, "overrides are applied to the scene as run");
+    // The file's name may state another α: the name as run says what was overridden.
+    let name = v["scene"]["name"].as_str().unwrap();
+    assert!(name.ends_with(" (with collision.alpha=0.75)"), "the scene's name as run: {name}");
     let digest = v["digest"].as_str().unwrap();
     assert!(digest.len() == 16 && digest.chars().all(|c| c.is_ascii_hexdigit()));
     for k in ["temperature", "a2", "kurtosis", "injection_rate", "dissipation_rate"] {
