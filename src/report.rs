@@ -79,6 +79,9 @@ impl Report {
         let mut s = String::new();
         let name = if self.scene.name.is_empty() { "(unnamed scene)" } else { &self.scene.name };
         let _ = writeln!(s, "{name}");
+        // The model as run, from the scene itself: the file's name may state a value
+        // that `--set` changed ("alpha 0.8" run at α = 0.5).
+        let _ = writeln!(s, "collision: {}; forcing: {}", fields(&self.scene.collision), fields(&self.scene.forcing));
         let _ = writeln!(
             s,
             "d = {}, N = {}, {} replica{}, seed {}",
@@ -160,5 +163,23 @@ fn sig(x: f64) -> String {
         format!("{:.6}", x).trim_end_matches('0').trim_end_matches('.').to_string()
     } else {
         format!("{x:.5e}")
+    }
+}
+
+/// The fields of a scene table as `key = value`: its tag (`rule`, `kind`) first,
+/// then the parameters by name.
+fn fields(table: &impl Serialize) -> String {
+    match serde_json::to_value(table) {
+        Ok(serde_json::Value::Object(map)) => map
+            .iter()
+            .filter(|(k, _)| *k == "rule" || *k == "kind")
+            .chain(map.iter().filter(|(k, _)| *k != "rule" && *k != "kind"))
+            .map(|(k, v)| match v {
+                serde_json::Value::String(text) => format!("{k} = {text}"),
+                other => format!("{k} = {other}"),
+            })
+            .collect::<Vec<_>>()
+            .join(", "),
+        _ => String::from("?"),
     }
 }

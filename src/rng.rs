@@ -154,13 +154,15 @@ const EXP_R: f64 = 7.697_117_470_131_05;
 /// caller samples.
 ///
 /// Why 24 bits are enough: within a layer the abscissa takes the 2²⁴ cell midpoints
-/// (2k+1)/2²⁴ of [0, 1) (of (−1, 1) for a symmetric law, symmetric about 0) instead
-/// of a continuum. The midpoint rule makes the layer's second moment low by a
-/// relative 2⁻⁴⁸, and a layer's split between rectangle and wedge is off by at most
-/// one cell, 2⁻²⁴ of one layer's 2⁻⁸ of the mass: the law differs from the exact one
-/// by less than 10⁻⁹ in any probability, against a statistical error ≥ 10⁻⁶ in the
-/// longest run this crate makes. One 32-bit word per deviate instead of a 64-bit one
-/// halves the random words of the lazy kicks (measured: benches/README.md).
+/// (k + ½)·2⁻²⁴ of (0, 1) (of (−1, 1), (2k + 1)·2⁻²⁴ − 1, symmetric about 0 and never
+/// 0) instead of a continuum. A layer's second moment is then low by a relative
+/// 2⁻⁴⁸ at most (midpoint rule), its split between rectangle and wedge is off by at
+/// most half a cell, and the distribution function at any point by at most half a
+/// cell's mass (2⁻²⁵ of 2⁻⁸) in each of the 256 layers: the Kolmogorov distance to
+/// the exact law is ≤ 2⁻²⁵ ≈ 3·10⁻⁸,
+/// far below the statistical error of any probability a run of this crate
+/// measures (≥ 10⁻⁶). One 32-bit word per deviate instead of a 64-bit one halves
+/// the random words of the lazy kicks (measured: benches/README.md).
 #[inline(always)]
 fn ziggurat(
     rng: &mut Stream,

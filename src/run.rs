@@ -788,8 +788,10 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
     // F(s) = 1): the moment ⟨v^k⟩ exists only for k < s − 1, and the time average of
     // v^k has a standard error only if ⟨v^2k⟩ does, 2k < s − 1. Beyond, the printed
     // value would describe no population value, or its error bar no standard error
-    // (a2 of μ uniform on [0, 1.6], s = 6.94, scatters between seeds by many times
-    // its stated error), so it is not measured and the reason says so.
+    // (a3 of μ uniform on [0, 1.6], s = 6.94, came out −68 at one seed and −11 to −15,
+    // each "± 1–3", at others), so it is not measured and the reason says so. Only
+    // where a tail is predicted (d = 1, a root above 3): a μ without a root, such as
+    // U[0.2, 1.7], keeps its moments, which grow with N (verification/reports/rrc.md).
     let power_law = if random_rule(scene) { predictions(scene).into_iter().find(|(name, _, _)| *name == "power_law_exponent") } else { None };
     if let Some((_, s, _)) = power_law {
         for (name, order) in [("a2", 4.0), ("kurtosis", 4.0), ("a3", 6.0)] {

@@ -163,9 +163,6 @@ fn json_contract() {
         assert!(v.get(key).is_some(), "missing {key}");
     }
     assert_eq!(v["scene"]["collision"]["alpha"], 0.75, "overrides are applied to the scene as run");
-    // The file's name may state another α: the name as run says what was overridden.
-    let name = v["scene"]["name"].as_str().unwrap();
-    assert!(name.ends_with(" (with collision.alpha=0.75)"), "the scene's name as run: {name}");
     let digest = v["digest"].as_str().unwrap();
     assert!(digest.len() == 16 && digest.chars().all(|c| c.is_ascii_hexdigit()));
     for k in ["temperature", "a2", "kurtosis", "injection_rate", "dissipation_rate"] {
@@ -250,6 +247,10 @@ fn summary_check_theory_and_out() {
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("a2") && text.contains("digest") && text.contains("±"), "{text}");
+    // The summary names the model as run, overrides included.
+    let out = granular(&["run", &scene, "--set", "collision.alpha=0.75"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("collision: rule = constant, alpha = 0.75; forcing: kind = white-noise"), "{text}");
     assert!(out.stderr.is_empty(), "no progress bar when stderr is not a terminal");
 
     let out = granular(&["check", &scene]);

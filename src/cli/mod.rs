@@ -116,14 +116,6 @@ impl SceneArgs {
         if let Some(s) = o.seed {
             scene.seed = s;
         }
-        // The file's name may state a value an override changes ("alpha 0.8"):
-        // reports, summaries and figures then say what was run (sorted, so that the
-        // order of the flags does not make two equal scenes differ).
-        if !o.set.is_empty() {
-            let mut set = o.set.clone();
-            set.sort();
-            scene.name = format!("{} (with {})", scene.name, set.join(", "));
-        }
         Ok(scene)
     }
 }
