@@ -1,8 +1,8 @@
 //! The only source of randomness: one ChaCha8 stream per (seed, replica), and the
 //! few deviates the engine draws from it.
 //!
-//! Every deviate is built here from raw 32- and 64-bit words, so the values a seed produces
-//! depend only on `rand_chacha` (pinned) and on this file, never on the
+//! Every deviate is built here from raw 32- and 64-bit words, so the values a seed
+//! produces depend only on `rand_chacha` (pinned) and on this file, never on the
 //! implementation of `rand`'s distributions. Transcendental functions go through
 //! the pure-Rust `libm` crate, so the stream of deviates is the same on every
 //! platform, compiler flag and build profile.
@@ -159,10 +159,10 @@ const EXP_R: f64 = 7.697_117_470_131_05;
 /// 2⁻⁴⁸ at most (midpoint rule), its split between rectangle and wedge is off by at
 /// most half a cell, and the distribution function at any point by at most half a
 /// cell's mass (2⁻²⁵ of 2⁻⁸) in each of the 256 layers: the Kolmogorov distance to
-/// the exact law is ≤ 2⁻²⁵ ≈ 3·10⁻⁸,
-/// far below the statistical error of any probability a run of this crate
-/// measures (≥ 10⁻⁶). One 32-bit word per deviate instead of a 64-bit one halves
-/// the random words of the lazy kicks (measured: benches/README.md).
+/// the exact law is ≤ 2⁻²⁵ ≈ 3·10⁻⁸, far below the statistical error of any
+/// probability a run of this crate measures (≥ 10⁻⁶). One 32-bit word per deviate
+/// instead of a 64-bit one halves the random words of the lazy kicks (measured:
+/// benches/README.md).
 #[inline(always)]
 fn ziggurat(
     rng: &mut Stream,

@@ -686,6 +686,31 @@ fn reduced_predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> 
     out
 }
 
+/// Why a moment of P(v) cannot be reported for a power-law tail P(v) ~ |v|^(−s) (s
+/// the larger root of F(s) = 1, predicted for random restitution in d = 1), or
+/// `None`. ⟨v^k⟩ exists only for s > k + 1, and its time average has a standard error
+/// only if ⟨v^2k⟩ exists, s > 2k + 1; a2 and the kurtosis are of order 4, a3 of
+/// order 6. Beyond, a printed value would describe no population value, or its
+/// error bar no standard error: at the golden budget rrc-uncorrelated (s = 6.94)
+/// gave a3 = −68 at one seed and −11 to −15, each "± 1–3", at others. A μ without a
+/// root, such as U[0.2, 1.7], has no predicted tail and keeps its moments, which
+/// grow with N (verification/reports/rrc.md).
+fn diverging_moment(name: &str, s: f64) -> Option<String> {
+    let order = match name {
+        "a2" | "kurtosis" => 4.0,
+        "a3" => 6.0,
+        _ => return None,
+    };
+    let (moment, what) = if s <= order + 1.0 {
+        (order, "the moment does not exist")
+    } else if s <= 2.0 * order + 1.0 {
+        (2.0 * order, "its time average has no standard error")
+    } else {
+        return None;
+    };
+    Some(format!("⟨v^{moment}⟩ diverges for the tail |v|^(−s), s = {s:.3} (the larger root of F(s) = 1, PHYSICS.md §6): {what}"))
+}
+
 fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> Report {
     let ran_away = results.iter().any(|r| matches!(r.stop, Some(Stop::Runaway { .. } | Stop::Overflow(_))));
     let (recorders, results): (Vec<Recorder>, Vec<_>) =
@@ -711,7 +736,14 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
     let stretched_distance = observe::tails::stretched_reference_distance(&c_x, STRETCHED_RANGE.0, STRETCHED_RANGE.1);
     let mut observables = std::collections::BTreeMap::new();
     let mut missing = Vec::new();
+    let theory: std::collections::BTreeMap<_, _> = reduced_predictions(scene).into_iter().map(|(k, v, _)| (k, v)).collect();
+    let tail_exponent = theory.get("power_law_exponent").copied();
     for name in observable_names(scene) {
+        if let Some(why) = tail_exponent.and_then(|s| diverging_moment(name, s)) {
+            missing.push((name, why));
+            observables.insert(name, observe::Estimate::missing());
+            continue;
+        }
         let e = match name {
             "a2" => Some(observe::a2(&recorders, window)),
             "kurtosis" => Some(observe::kurtosis(&recorders, window)),
@@ -784,30 +816,7 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
         }
         observables.insert("energy_drift_rate", d.rate);
     }
-    // Random restitution with a power-law tail P(v) ~ |v|^(−s) (s the larger root of
-    // F(s) = 1): the moment ⟨v^k⟩ exists only for k < s − 1, and the time average of
-    // v^k has a standard error only if ⟨v^2k⟩ does, 2k < s − 1. Beyond, the printed
-    // value would describe no population value, or its error bar no standard error
-    // (a3 of μ uniform on [0, 1.6], s = 6.94, came out −68 at one seed and −11 to −15,
-    // each "± 1–3", at others), so it is not measured and the reason says so. Only
-    // where a tail is predicted (d = 1, a root above 3): a μ without a root, such as
-    // U[0.2, 1.7], keeps its moments, which grow with N (verification/reports/rrc.md).
-    let power_law = if random_rule(scene) { predictions(scene).into_iter().find(|(name, _, _)| *name == "power_law_exponent") } else { None };
-    if let Some((_, s, _)) = power_law {
-        for (name, order) in [("a2", 4.0), ("kurtosis", 4.0), ("a3", 6.0)] {
-            if !observables.get(name).is_some_and(|e| e.mean.is_finite()) {
-                continue;
-            }
-            let diverging = if s <= order + 1.0 { order } else if s <= 2.0 * order + 1.0 { 2.0 * order } else { continue };
-            observables.insert(name, observe::Estimate::missing());
-            missing.push((
-                name,
-                format!("⟨v^{diverging}⟩ diverges for the tail |v|^(−s), s = {s:.3} (the larger root of F(s) = 1, PHYSICS.md §6): {}", if diverging == order { "the moment does not exist" } else { "its time average has no standard error" }),
-            ));
-        }
-    }
     let trajectory = Some(observe::trajectory(&recorders));
-    let theory = reduced_predictions(scene).into_iter().map(|(k, v, _)| (k, v)).collect();
     let mut totals = Counters::default();
     for (c, _, _) in &results {
         totals.candidates += c.candidates;

@@ -247,11 +247,11 @@ fn summary_check_theory_and_out() {
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("a2") && text.contains("digest") && text.contains("±"), "{text}");
+    assert!(out.stderr.is_empty(), "no progress bar when stderr is not a terminal");
     // The summary names the model as run, overrides included.
     let out = granular(&["run", &scene, "--set", "collision.alpha=0.75"]);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("collision: rule = constant, alpha = 0.75; forcing: kind = white-noise"), "{text}");
-    assert!(out.stderr.is_empty(), "no progress bar when stderr is not a terminal");
 
     let out = granular(&["check", &scene]);
     assert!(out.status.success());

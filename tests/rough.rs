@@ -262,8 +262,9 @@ where
 /// Returns, per replica, (Σ ΔΣ|w|² / Σ gain, Σ(ΔΣ|w|²/Σw²) / Σ(ΔΣ|v|²/Σv²), mean
 /// T_rot/T_tr), the sums over the snapshots. The cooling ratio is a ratio of the
 /// sums, not a mean of per-snapshot ratios: that mean is biased where one snapshot's
-/// translational cooling rate fluctuates strongly (+11 % in 3D and +4 % in 2D at
-/// α_n = 0.9, α_t = 1, ten seeds each, against 1.01 ± 0.01 for the ratio of sums).
+/// translational cooling rate fluctuates strongly (at α_n = 0.9, α_t = 1 it gave
+/// 1.098 ± 0.009 in 3D and 1.040 ± 0.006 in 2D over 20 runs, the ratio of sums
+/// 1.013 ± 0.008 and 0.989 ± 0.009 over 6; exact: 1).
 #[allow(clippy::too_many_arguments)]
 fn replica_moments<R, F, const D: usize>(rule: R, forcing: F, beta_of: &dyn Fn(f64, f64) -> f64, alpha_n: f64, initial_temperature: f64, warmup: f64, seed: u64) -> Vec<(f64, f64, f64)>
 where
