@@ -13,7 +13,7 @@ use rand_chacha::ChaCha8Rng;
 /// Version of the random stream and of what the engine draws from it: raise it with
 /// every change that alters a digest (CONTRIBUTING.md), so that checkpoints of an
 /// older build are refused instead of resumed into different numbers.
-pub const STREAM_VERSION: u32 = 4;
+pub const STREAM_VERSION: u32 = 5;
 
 /// The generator type of every replica.
 pub type Stream = ChaCha8Rng;
@@ -102,6 +102,13 @@ fn index_from(mut word: u32, n: u32, rng: &mut Stream) -> u32 {
         }
     }
     (m >> 32) as u32
+}
+
+/// An exact uniform index in [0, n), n ≥ 1, from one 32-bit word in the common case.
+#[inline(always)]
+pub fn index(rng: &mut Stream, n: u32) -> u32 {
+    let word = rng.next_u32();
+    index_from(word, n, rng)
 }
 
 /// A uniformly chosen ordered pair of distinct indices in [0, n), n ≥ 2, from one word

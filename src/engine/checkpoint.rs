@@ -32,6 +32,9 @@ pub struct Checkpoint {
     /// state, so it is stored, not recomputed).
     pub sum_v2: f64,
     pub restitution: Option<RestitutionLog>,
+    /// The speed tiers (free cooling only).
+    #[serde(default)]
+    pub tiers: Option<super::Tiers>,
 }
 
 impl<R, F, const D: usize> Engine<R, F, D>
@@ -58,6 +61,7 @@ where
             rng: self.rng.clone(),
             sum_v2: self.sum_v2,
             restitution: self.restitution.clone(),
+            tiers: self.tiers.clone(),
         }
     }
 
@@ -71,10 +75,15 @@ where
         let pair_ok = c.pending.len() == super::LOOKAHEAD
             && c.pending.iter().all(|&(i, j)| (i as usize) < n && (j as usize) < n && i != j);
         let log_ok = c.restitution.is_some() == R::LOGS_RESTITUTION;
-        if c.dimension != D || c.velocity.len() != n * D || n < 2 || !spins_ok || !clocks_ok || !pair_ok || !log_ok {
+        let tiers_ok = c.tiers.is_none() || super::is_tiered::<F>();
+        if c.dimension != D || c.velocity.len() != n * D || n < 2 || !spins_ok || !clocks_ok || !pair_ok || !log_ok || !tiers_ok {
             return None;
         }
-        let velocity = super::huge_page_vec(c.velocity.chunks_exact(D).map(|x| x.try_into().unwrap()));
+        let velocity: Vec<[f64; D]> = super::huge_page_vec(c.velocity.chunks_exact(D).map(|x| x.try_into().unwrap()));
+        let tiers = match c.tiers.clone() {
+            Some(t) => Some(t.restore(&velocity)?),
+            None => None,
+        };
         let mut particles = Particles::new(velocity, false, false);
         particles.clock = super::huge_page_vec(c.clock.iter().copied());
         if R::HAS_SPIN {
@@ -100,6 +109,8 @@ where
             counters: c.counters,
             sum_v2: c.sum_v2,
             restitution: c.restitution.clone(),
+            tiers,
+            tiers_allowed: true,
         })
     }
 
@@ -120,6 +131,7 @@ where
             rng: &self.rng,
             sum_v2: self.sum_v2,
             restitution: self.restitution.as_ref(),
+            tiers: self.tiers.as_ref(),
         }
         .digest()
     }
@@ -141,6 +153,7 @@ impl Checkpoint {
             rng: &self.rng,
             sum_v2: self.sum_v2,
             restitution: self.restitution.as_ref(),
+            tiers: self.tiers.as_ref(),
         }
         .digest()
     }
@@ -160,6 +173,7 @@ struct State<'a> {
     rng: &'a Stream,
     sum_v2: f64,
     restitution: Option<&'a RestitutionLog>,
+    tiers: Option<&'a super::Tiers>,
 }
 
 impl State<'_> {
@@ -206,6 +220,14 @@ impl State<'_> {
             }
             for x in &log.hill_log_sum {
                 h.f64(*x);
+            }
+        }
+        // The tiers of free cooling, when it keeps them (no other model does).
+        if let Some(t) = self.tiers {
+            h.f64(t.threshold2);
+            h.u64(t.slots as u64);
+            for &k in &t.fast {
+                h.u64(k as u64);
             }
         }
         h.0

@@ -12,9 +12,11 @@
 
 pub mod checkpoint;
 pub mod restitution_log;
+pub mod tiers;
 
 pub use checkpoint::Checkpoint;
 pub use restitution_log::RestitutionLog;
+pub use tiers::Tiers;
 
 use crate::collision::{CollisionRule, Context};
 use crate::forcing::Forcing;
@@ -162,6 +164,11 @@ where
     sum_v2: f64,
     /// The restitution coefficients applied, for rules with `LOGS_RESTITUTION`.
     restitution: Option<RestitutionLog>,
+    /// The speed tiers of a gas whose velocities change only in collisions
+    /// ([`is_tiered`]) where they pay; rebuilt with the majorant.
+    tiers: Option<Tiers>,
+    /// False after [`Engine::with_single_bound`] (a verification knob, not saved).
+    tiers_allowed: bool,
 }
 
 /// What observables may read of an engine: velocities brought up to the present,
@@ -237,9 +244,24 @@ where
             counters: Counters::default(),
             sum_v2: 0.0,
             restitution: R::LOGS_RESTITUTION.then(|| RestitutionLog::new(R::NEEDS_MEAN_SQUARE)),
+            tiers: None,
+            tiers_allowed: true,
         };
         engine.refresh_sums();
         engine
+    }
+
+    /// This engine with the single bound 2·max|v| from now on, never speed tiers:
+    /// for checking that the tiers sample the same process (tests/tiers.rs).
+    pub fn with_single_bound(mut self) -> Self {
+        self.tiers_allowed = false;
+        self.tiers = None;
+        self
+    }
+
+    /// Whether the candidates are drawn from speed tiers at present.
+    pub fn uses_tiers(&self) -> bool {
+        self.tiers.is_some()
     }
 
     pub fn rule(&self) -> &R {
@@ -271,7 +293,7 @@ where
     }
 
     pub fn bytes_per_particle(&self) -> usize {
-        self.particles.bytes_per_particle()
+        self.particles.bytes_per_particle() + self.tiers.as_ref().map_or(0, Tiers::bytes_per_particle)
     }
 
     /// Runs until `target` accepted collisions in total, or returns `Err(Frozen)` if
@@ -287,8 +309,11 @@ where
         let n = self.particles.len();
         let scale = libm::exp(self.log_scale);
         let rate_per_gmax = 0.5 * n as f64 * self.density * <Dim<D> as Geometry>::BETA * scale;
-        let Engine { rule, forcing, particles, rng, time, last_sweep, g_max, pending, counters, sum_v2, restitution, .. } = self;
+        let Engine { rule, forcing, particles, rng, time, last_sweep, g_max, pending, counters, sum_v2, restitution, tiers, .. } = self;
         let lazy = is_lazy(forcing);
+        // Speed tiers (free cooling): the candidate rate and the acceptance scales
+        // follow from them and from the bound m = g_max/2 (`Tiers::rates`).
+        let mut tier_rates = tiers.as_ref().map(|t| t.rates(0.5 * *g_max, n));
         // A swept forcing: the next sweep is due at `next_sweep` (never otherwise).
         let sweep_interval = if F::SWEPT { forcing.sweep_interval() } else { None };
         let mut next_sweep = sweep_interval.map_or(f64::INFINITY, |h| *last_sweep + h);
@@ -296,7 +321,7 @@ where
         let mut t = *time;
         let mut bound = *g_max;
         let mut bound2 = bound * bound;
-        let mut mean_wait = 1.0 / (rate_per_gmax * bound);
+        let mut mean_wait = 1.0 / (rate_per_gmax * tier_rates.map_or(bound, |r| r.effective));
         let mut candidates = counters.candidates;
         let mut collisions = counters.collisions;
         // Continued in one chain across calls, so that chunking changes no bit.
@@ -338,7 +363,7 @@ where
                 }
             }
             let slot = &mut pending[candidates as usize % LOOKAHEAD];
-            let (i, j) = (slot.0 as usize, slot.1 as usize);
+            let (mut i, mut j) = (slot.0 as usize, slot.1 as usize);
             let (a, b) = rng::distinct_pair(rng, n as u32);
             *slot = (a as u32, b as u32);
             prefetch(&particles.velocity[a]);
@@ -376,29 +401,63 @@ where
             } else if !F::SWEPT || sweep_interval.is_none() {
                 untimed += 1;
             }
+            // The acceptance threshold on |g| (a uniform times the candidate's
+            // bound), the bound's square, and which particles were fast.
+            let (threshold, candidate_bound2, fast_before) = match (tiers.as_ref(), tier_rates.as_ref()) {
+                (Some(tiers), Some(r)) if is_tiered::<F>() => {
+                    let w = rng::uniform32(rng);
+                    if w < r.p_fast {
+                        // Kind B: a fast particle and a uniform partner (the pending
+                        // pair's other member if its first is that particle).
+                        let s = rng::index(rng, tiers.slots) as usize;
+                        if s >= tiers.fast.len() {
+                            rejections += 1;
+                            continue;
+                        }
+                        let f = tiers.fast[s] as usize;
+                        j = if i == f { j } else { i };
+                        i = f;
+                        let partner_fast = tiers::speed2(&particles.velocity[j]) > tiers.threshold2;
+                        let double = if partner_fast { 2.0 } else { 1.0 };
+                        (w * r.scale_fast * double, r.bound2_fast * double * double, (true, partner_fast))
+                    } else {
+                        // Kind A: a uniform pair, rejected (by an infinite threshold,
+                        // one branch for both tests) unless both are slow.
+                        let u2 = tiers.threshold2;
+                        let any_fast = (tiers::speed2(&particles.velocity[i]) > u2) | (tiers::speed2(&particles.velocity[j]) > u2);
+                        let threshold = if any_fast { f64::INFINITY } else { (w - r.p_fast) * r.scale_slow };
+                        (threshold, r.bound2_slow, (false, false))
+                    }
+                }
+                _ => (rng::uniform32(rng) * bound, bound2, (false, false)),
+            };
             let (vi, vj) = (&particles.velocity[i], &particles.velocity[j]);
             let mut g = [0.0; D];
             for k in 0..D {
                 g[k] = vi[k] - vj[k];
             }
             let g2 = dot(&g, &g);
-            let u = rng::uniform32(rng) * bound;
-            if u * u >= g2 {
+            if threshold * threshold >= g2 {
                 rejections += 1;
                 continue;
             }
             rejections = 0;
             let g_norm = g2.sqrt();
-            if g2 > bound2 {
+            if g2 > candidate_bound2 {
                 counters.majorant_exceedances += 1;
-                counters.worst_exceedance = counters.worst_exceedance.max(g_norm / bound);
-                if untimed > 0 {
-                    t += rng::gamma(rng, untimed as f64) * mean_wait;
-                    untimed = 0;
+                let over = if tier_rates.is_none() { g_norm / bound } else { (g2 / candidate_bound2).sqrt() };
+                counters.worst_exceedance = counters.worst_exceedance.max(over);
+                // Under tiers an exceedance is rounding at most (their bounds are
+                // exact); the single bound is raised.
+                if tier_rates.is_none() {
+                    if untimed > 0 {
+                        t += rng::gamma(rng, untimed as f64) * mean_wait;
+                        untimed = 0;
+                    }
+                    bound = MAJORANT_SAFETY * g_norm;
+                    bound2 = bound * bound;
+                    mean_wait = 1.0 / (rate_per_gmax * bound);
                 }
-                bound = MAJORANT_SAFETY * g_norm;
-                bound2 = bound * bound;
-                mean_wait = 1.0 / (rate_per_gmax * bound);
             }
             let (sigma, g_normal) = Dim::<D>::impact(rng, &g, g_norm);
             let context = Context { mean_square: if R::NEEDS_MEAN_SQUARE { *sum_v2 * inv_n } else { f64::NAN }, scale };
@@ -418,15 +477,29 @@ where
             // keep 2·max|v| a bound (the centre of mass is at rest since `maintain`
             // and collisions conserve it), so that the fastest pairs, which make the
             // tails, are never under-sampled.
-            let fastest = dot(&particles.velocity[i], &particles.velocity[i]).max(dot(&particles.velocity[j], &particles.velocity[j]));
-            if 4.0 * fastest > bound2 {
-                bound = 2.0 * fastest.sqrt();
-                bound2 = bound * bound;
+            let (speed2_i, speed2_j) = (dot(&particles.velocity[i], &particles.velocity[i]), dot(&particles.velocity[j], &particles.velocity[j]));
+            let fastest = speed2_i.max(speed2_j);
+            let mut rates_changed = false;
+            if let Some(tiers) = tiers.as_mut().filter(|_| is_tiered::<F>()) {
+                if (speed2_i > tiers.threshold2) != fast_before.0 {
+                    rates_changed |= tiers.update(i, speed2_i);
+                }
+                if (speed2_j > tiers.threshold2) != fast_before.1 {
+                    rates_changed |= tiers.update(j, speed2_j);
+                }
+            }
+            let raise = 4.0 * fastest > bound2;
+            if raise || rates_changed {
+                if raise {
+                    bound = 2.0 * fastest.sqrt();
+                    bound2 = bound * bound;
+                }
                 if untimed > 0 {
                     t += rng::gamma(rng, untimed as f64) * mean_wait;
                     untimed = 0;
                 }
-                mean_wait = 1.0 / (rate_per_gmax * bound);
+                tier_rates = tiers.as_ref().map(|t| t.rates(0.5 * bound, n));
+                mean_wait = 1.0 / (rate_per_gmax * tier_rates.map_or(bound, |r| r.effective));
                 if fastest > RENORMALISE_SPEED2 {
                     // A gas heating without bound: return early so that `maintain`
                     // renormalises before anything overflows (where it stops is a
@@ -564,6 +637,9 @@ where
         }
         // A gas at rest (all speeds zero) still needs a positive rate.
         self.g_max = (2.0 * sums.max2.sqrt()).max(f64::MIN_POSITIVE);
+        if is_tiered::<F>() && self.tiers_allowed {
+            self.tiers = Tiers::build(&self.particles.velocity, 0.5 * self.g_max);
+        }
     }
 
     /// Velocities up to the present (lazy forcings are synchronised first).
@@ -630,6 +706,12 @@ where
     }
     counters.injected += 0.5 * sweep.gain * scale2;
     sweep
+}
+
+/// Whether the engine keeps speed tiers ([`tiers`]): only where velocities change in
+/// collisions alone, so that a particle's stored speed is its speed.
+fn is_tiered<F: Forcing>() -> bool {
+    !F::LAZY && !F::SWEPT
 }
 
 /// Whether this forcing is integrated lazily (particles carry update clocks).
