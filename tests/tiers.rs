@@ -1,8 +1,9 @@
 //! The speed tiers of free cooling (src/engine/tiers.rs) are an exact majorant: a
 //! tiered engine samples the same process as one with the single bound 2·max|v|,
-//! with fewer candidates. Each check compares the two over independent replicas
-//! (different seeds, so the difference has the errors of both) at 4σ with no
-//! allowance: the two schemes have the same law, so there is no systematic.
+//! with fewer candidates. The first check is against an exact rate; the others
+//! compare the two schemes over independent replicas (different seeds, so the
+//! difference has the errors of both). All at 4σ with no allowance: the schemes
+//! have the same law, so there is no systematic.
 
 use granular::collision::random::Mu;
 use granular::collision::{CollisionRule, Constant, RandomRestitution};
@@ -14,6 +15,57 @@ use std::sync::Arc;
 
 mod common;
 use common::check;
+
+/// Elastic rods (d = 1, α = 1) only exchange velocities, so the set of speeds, and
+/// with it the total collision rate R = nσ·(N/2)·⟨|v_i − v_j|⟩ over distinct pairs,
+/// never changes: the K-th collision happens at a Gamma(K, R) time, mean K/R,
+/// relative standard deviation 1/√K. A tenth of the rods are made 8 times faster,
+/// so that one of them takes part in about 58 % of the collisions and two of them in
+/// 4 %: counting the tiers' fast–fast pairs once instead of halving their acceptance
+/// moves the time by 2.9 %, 59σ (checked by mutating the engine). With the single bound as
+/// a control.
+fn elastic_rods_keep_their_rate(tiered: bool) {
+    let (n, k) = (2000, 4_000_000u64);
+    let config = EngineConfig { particles: n, density: 1.0, initial_temperature: 1.0, rescale_band: RESCALE_BAND, initial_spin_variance: 0.0 };
+    let rule = Constant { alpha: 1.0 };
+    let mut c = Engine::<_, _, 1>::new(rule, FreeCooling, config, replica_stream(11, 0)).checkpoint();
+    for (i, v) in c.velocity.iter_mut().enumerate() {
+        if i % 10 == 0 {
+            *v *= 8.0;
+        }
+    }
+    // Unit temperature, so that no renormalisation happens.
+    let t2 = c.velocity.iter().map(|v| v * v).sum::<f64>() / n as f64;
+    c.velocity.iter_mut().for_each(|v| *v /= t2.sqrt());
+    let mut sorted = c.velocity.clone();
+    sorted.sort_by(f64::total_cmp);
+    // Σ_{i<j} |v_i − v_j| = Σ_k v_(k)·(2k − N + 1) over the sorted velocities.
+    let pair_sum: f64 = sorted.iter().enumerate().map(|(k, v)| v * (2.0 * k as f64 - n as f64 + 1.0)).sum();
+    let rate = 0.5 * n as f64 * pair_sum / (0.5 * n as f64 * (n as f64 - 1.0));
+    let mut e = Engine::<_, _, 1>::resume(rule, FreeCooling, &c).expect("same storage");
+    if !tiered {
+        e = e.with_single_bound();
+    }
+    e.maintain();
+    assert_eq!(e.uses_tiers(), tiered);
+    let chunk = (n / 2) as u64;
+    while e.counters().collisions < k {
+        e.run_collisions((e.counters().collisions + chunk).min(k)).unwrap();
+        e.maintain();
+        assert_eq!(e.uses_tiers(), tiered);
+    }
+    let c = e.counters();
+    let label = if tiered { "tiers" } else { "single bound" };
+    println!("{label}: {:.2} candidates per collision, {} exceedances", c.candidates as f64 / c.collisions as f64, c.majorant_exceedances);
+    check(&format!("elastic rods, {label}: time of collision {k} × R/{k}"), e.time() * rate / k as f64, 1.0 / (k as f64).sqrt(), 1.0, 4.0, 0.0);
+    assert_eq!(c.majorant_exceedances, 0);
+}
+
+#[test]
+fn tiers_keep_the_exact_rate_of_elastic_rods() {
+    elastic_rods_keep_their_rate(true);
+    elastic_rods_keep_their_rate(false);
+}
 
 /// What one replica gives after `per_particle` collisions per particle: ln of the
 /// physical time (the collision rate's integral), ln T and the kurtosis ⟨v⁴⟩/⟨v²⟩²
