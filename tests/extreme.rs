@@ -169,6 +169,22 @@ fn extreme_laws_give_clean_reports() {
     }
 }
 
+/// Restitution coefficients up to 1.7·10³⁰⁸ overflow a 1D gas within a few
+/// collisions (|v|² = inf, then NaN from inf − inf): every seed stops with status 3
+/// and says the gas overflowed, never a panic (the speed tiers of free cooling once
+/// indexed their histogram with a NaN's bits) and never "froze" (renormalising by
+/// an infinite temperature once zeroed the gas).
+#[test]
+fn overflowing_restitution_stops_cleanly() {
+    for seed in 1..=12 {
+        let s = granular::studies::built_in(1, "rule = \"random\"\nmu = { family = \"uniform\", lo = 0.0, hi = 1.7e308 }", "kind = \"none\"", 200, 2, 6, seed, 1.0);
+        let e = granular::run::try_run(&s, &|_| {}).expect_err("a gas overflowing f64 cannot be measured");
+        println!("seed {seed}: stopped: {e}");
+        assert_eq!(e.status, 3, "seed {seed}: {e}");
+        assert!(e.to_string().contains("overflowed"), "seed {seed}: {e}");
+    }
+}
+
 /// A run that cannot go on (multiplicative driving with 2δ ≥ 3 runs away) exits 3
 /// with one line, after writing what it had measured to --out.
 #[test]

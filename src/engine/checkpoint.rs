@@ -61,7 +61,7 @@ where
             rng: self.rng.clone(),
             sum_v2: self.sum_v2,
             restitution: self.restitution.clone(),
-            tiers: self.tiers.clone(),
+            tiers: self.tiers.as_ref().map(super::Tiers::saved),
         }
     }
 
@@ -81,7 +81,7 @@ where
         }
         let velocity: Vec<[f64; D]> = super::huge_page_vec(c.velocity.chunks_exact(D).map(|x| x.try_into().unwrap()));
         let tiers = match c.tiers.clone() {
-            Some(t) => Some(t.restore(&velocity)?),
+            Some(t) => Some(t.restore(&velocity, 0.5 * c.g_max)?),
             None => None,
         };
         let mut particles = Particles::new(velocity, false, false);

@@ -3,7 +3,9 @@
 //! Candidate events arrive at total rate Λ = (N/2)·nσ^(d−1)·β_d·g_max, each a
 //! uniformly chosen pair; σ̂ is drawn from the density ∝ (ĝ·σ̂)⁺ and the candidate is
 //! accepted with probability |g|/g_max (variant (a): the highest acceptance that is
-//! exact). There is no time step: waiting times are exponential.
+//! exact). There is no time step: waiting times are exponential. In free cooling,
+//! where it pays, candidates come instead from speed tiers with tighter exact bounds
+//! per kind of pair ([`tiers`]).
 //!
 //! The engine is generic over the rule, the forcing and the dimension, and each
 //! combination is compiled into its own loop; it stores only what they use
@@ -98,9 +100,10 @@ pub struct Counters {
     pub candidates: u64,
     /// Accepted collisions.
     pub collisions: u64,
-    /// Candidates whose |g| exceeded the running majorant (each a small bias).
+    /// Candidates whose |g| exceeded the running majorant, or under speed tiers the
+    /// bound of their kind (each a small bias; tiers exceed only by rounding).
     pub majorant_exceedances: u64,
-    /// Largest |g|/g_max seen in an exceedance (0 if none).
+    /// Largest |g|/bound seen in an exceedance (0 if none).
     pub worst_exceedance: f64,
     /// Renormalisations of stored velocities (scale-free runs).
     pub rescalings: u64,
@@ -286,10 +289,10 @@ where
         self.particles.len()
     }
 
-    /// Whether every stored velocity is finite (a gas can heat beyond f64 within one
-    /// chunk, faster than renormalisation follows).
+    /// Whether every stored velocity and its square are finite (a gas can heat beyond
+    /// f64 within one chunk, faster than renormalisation follows).
     pub fn is_finite(&self) -> bool {
-        self.particles.velocity.iter().all(|v| v.iter().all(|x| x.is_finite()))
+        self.particles.velocity.iter().all(|v| dot(v, v).is_finite())
     }
 
     pub fn bytes_per_particle(&self) -> usize {
@@ -570,7 +573,8 @@ where
         let mean = mean_velocity(&self.particles.velocity);
         // The shift and the mean of the shifted velocities in one pass, then the
         // temperature, Σ|v|² and the majorant in another (`spread_about`): three
-        // passes over the velocities, which at N = 10⁷ each stream from memory.
+        // passes over the velocities, which at N = 10⁷ each stream from memory
+        // (free cooling adds the two of `Tiers::build`).
         let mut shifted_sum = [0.0; D];
         for v in self.particles.velocity.iter_mut() {
             for k in 0..D {
@@ -582,6 +586,12 @@ where
         let centre = shifted_sum.map(|s| s / n);
         let sums = spread_about(&self.particles.velocity, &centre, R::NEEDS_MEAN_SQUARE);
         let t = sums.spread / (n * D as f64);
+        if !t.is_finite() {
+            // Overflowed (|v|² beyond f64): renormalising by an infinite factor would
+            // zero the gas and report it frozen; left as it is, `is_finite` reports
+            // the overflow.
+            return;
+        }
         if F::SCALE_FREE {
             // The stored temperature was in the band one chunk (one collision per
             // particle) ago and cooling removes at most a fraction of the energy per
@@ -590,6 +600,7 @@ where
             // would only amplify rounding noise.
             if t < FROZEN_TEMPERATURE {
                 self.g_max = 0.0;
+                self.tiers = None;
                 return;
             }
             if !(1.0 / self.rescale_band..=self.rescale_band).contains(&t) {
@@ -638,7 +649,7 @@ where
         // A gas at rest (all speeds zero) still needs a positive rate.
         self.g_max = (2.0 * sums.max2.sqrt()).max(f64::MIN_POSITIVE);
         if is_tiered::<F>() && self.tiers_allowed {
-            self.tiers = Tiers::build(&self.particles.velocity, 0.5 * self.g_max);
+            self.tiers = Tiers::build(&self.particles.velocity, 0.5 * self.g_max, self.tiers.take());
         }
     }
 

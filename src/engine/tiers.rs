@@ -40,7 +40,7 @@ const SLOW: u32 = u32::MAX;
 /// The fast tier and its threshold. Everything but `position` is saved in
 /// checkpoints: the order of `fast` depends on the run's history, and the
 /// candidates drawn from it depend on that order.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Tiers {
     /// u²: a particle is fast when its stored |v|² exceeds this.
     pub threshold2: f64,
@@ -76,15 +76,24 @@ impl Tiers {
     /// Tiers for these velocities with m = `max_speed` ≥ max|v|: u chosen from the
     /// speeds' quarter-octave histogram to minimise the candidate rate, then the
     /// fast list in index order. `None` if they would not cut the rate below
-    /// [`MIN_GAIN`] times the single bound's (the engine then uses that bound).
-    pub fn build<const D: usize>(velocity: &[[f64; D]], max_speed: f64) -> Option<Self> {
+    /// [`MIN_GAIN`] times the single bound's (the engine then uses that bound), or
+    /// if a speed is not finite (the engine then reports the overflow). `old`
+    /// lends its storage.
+    pub fn build<const D: usize>(velocity: &[[f64; D]], max_speed: f64, old: Option<Self>) -> Option<Self> {
         let n = velocity.len();
-        let (effective, threshold2) = best_threshold2(velocity, max_speed);
+        let (effective, threshold2) = best_threshold2(velocity, max_speed)?;
         let pays = effective <= MIN_GAIN * 2.0 * max_speed;
         if !pays {
             return None;
         }
-        let mut tiers = Tiers { threshold2, fast: Vec::new(), slots: 0, position: vec![SLOW; n] };
+        let (mut fast, mut position) = old.map_or((Vec::new(), Vec::new()), |t| (t.fast, t.position));
+        fast.clear();
+        if position.len() == n {
+            position.fill(SLOW);
+        } else {
+            position = super::huge_page_vec(std::iter::repeat_n(SLOW, n));
+        }
+        let mut tiers = Tiers { threshold2, fast, slots: 0, position };
         for (k, v) in velocity.iter().enumerate() {
             if speed2(v) > threshold2 {
                 tiers.position[k] = tiers.fast.len() as u32;
@@ -95,11 +104,22 @@ impl Tiers {
         Some(tiers)
     }
 
-    /// The tiers of a checkpoint, if they are those of its velocities: every
-    /// particle with |v|² > u² listed once, and no other.
-    pub fn restore<const D: usize>(mut self, velocity: &[[f64; D]]) -> Option<Self> {
+    /// The tiers as a checkpoint saves them (without `position`, which `restore`
+    /// rebuilds).
+    pub fn saved(&self) -> Self {
+        Tiers { threshold2: self.threshold2, fast: self.fast.clone(), slots: self.slots, position: Vec::new() }
+    }
+
+    /// The tiers of a checkpoint, if they are those of its velocities and of its
+    /// majorant m = `max_speed`: every particle with |v|² > u² listed once, no
+    /// other, and no speed above m (beyond rounding), which the bounds rest on.
+    pub fn restore<const D: usize>(mut self, velocity: &[[f64; D]], max_speed: f64) -> Option<Self> {
         let n = velocity.len();
-        self.position = vec![SLOW; n];
+        let m2 = max_speed * max_speed * (1.0 + 1e-12);
+        if velocity.iter().any(|v| speed2(v).is_nan() || speed2(v) > m2) {
+            return None;
+        }
+        self.position = super::huge_page_vec(std::iter::repeat_n(SLOW, n));
         let threshold_ok = self.threshold2 >= 0.0;
         if self.fast.len() > self.slots as usize || !threshold_ok {
             return None;
@@ -126,7 +146,8 @@ impl Tiers {
         TierRates {
             effective,
             p_fast,
-            scale_slow: slow / (1.0 - p_fast),
+            // u = 0 (exact zeros in the lowest bin) makes every candidate of kind B.
+            scale_slow: if p_fast < 1.0 { slow / (1.0 - p_fast) } else { 0.0 },
             scale_fast: (u + max_speed) / p_fast,
             bound2_slow: slow * slow,
             bound2_fast: (u + max_speed) * (u + max_speed),
@@ -172,6 +193,13 @@ impl Tiers {
     }
 }
 
+/// Equal tiers: the same threshold, slots and list (`position` follows from them).
+impl PartialEq for Tiers {
+    fn eq(&self, other: &Self) -> bool {
+        self.threshold2.to_bits() == other.threshold2.to_bits() && self.slots == other.slots && self.fast == other.fast
+    }
+}
+
 /// Stored |v|², as the loop computes it.
 #[inline(always)]
 pub fn speed2<const D: usize>(v: &[f64; D]) -> f64 {
@@ -186,13 +214,18 @@ fn slots_for(len: usize) -> u32 {
 
 /// The u² among the quarter-octave edges of |v|² (and m² itself) that minimises
 /// the effective bound 2u + 2·S(u)·(u + m)/N, S(u) the slots for the particles
-/// above u; returns (that bound, u²).
-fn best_threshold2<const D: usize>(velocity: &[[f64; D]], max_speed: f64) -> (f64, f64) {
-    // The sign, the 11 exponent bits and the top 2 mantissa bits of |v|² ≥ 0.
+/// above u; returns (that bound, u²), or `None` if a speed is not finite.
+fn best_threshold2<const D: usize>(velocity: &[[f64; D]], max_speed: f64) -> Option<(f64, f64)> {
+    // The 11 exponent bits and the top 2 mantissa bits of a finite |v|² ≥ 0 (the
+    // sign bit is 0; a NaN may have it set, and would index past the end).
     const SHIFT: u32 = 50;
     let mut histogram = vec![0u32; 1 << (64 - SHIFT - 1)];
     for v in velocity {
-        histogram[(speed2(v).to_bits() >> SHIFT) as usize] += 1;
+        let s = speed2(v);
+        if !s.is_finite() {
+            return None;
+        }
+        histogram[(s.to_bits() >> SHIFT) as usize] += 1;
     }
     let n = velocity.len() as f64;
     let m2 = max_speed * max_speed;
@@ -216,7 +249,7 @@ fn best_threshold2<const D: usize>(velocity: &[[f64; D]], max_speed: f64) -> (f6
             best = (c, u2);
         }
     }
-    best
+    Some(best)
 }
 
 #[cfg(test)]
@@ -268,14 +301,14 @@ mod tests {
     fn threshold_is_chosen_where_it_pays() {
         let cold = gas(100_000, 0.0, 3);
         let m = max_speed(&cold);
-        let (best, _) = best_threshold2(&cold, m);
+        let (best, _) = best_threshold2(&cold, m).unwrap();
         println!("Maxwellian: best effective bound {best:.3} = {:.3} × 2m", best / (2.0 * m));
-        assert!(Tiers::build(&cold, m).is_none());
+        assert!(Tiers::build(&cold, m, None).is_none());
         assert!(best > MIN_GAIN * 2.0 * m && best < 0.6 * 2.0 * m);
 
         let hot = gas(100_000, 0.03, 3);
         let m = max_speed(&hot);
-        let t = Tiers::build(&hot, m).expect("tiers pay for a heavy tail");
+        let t = Tiers::build(&hot, m, None).expect("tiers pay for a heavy tail");
         check_invariant(&t, &hot);
         let r = t.rates(m, hot.len());
         let u = t.threshold2.sqrt();
@@ -294,7 +327,7 @@ mod tests {
     fn updates_keep_the_invariant_and_restore_checks_it() {
         let mut v = gas(2000, 0.03, 4);
         let m = max_speed(&v);
-        let mut t = Tiers::build(&v, m).expect("tiers pay for a heavy tail");
+        let mut t = Tiers::build(&v, m, None).expect("tiers pay for a heavy tail");
         let u = t.threshold2.sqrt();
         let mut rng = replica_stream(9, 0);
         let mut grew = 0;
@@ -305,12 +338,31 @@ mod tests {
         }
         check_invariant(&t, &v);
         assert!(grew > 0, "the list never outgrew its slots");
-        let saved = serde_json::to_string(&t).unwrap();
+        let m = max_speed(&v);
+        let saved = serde_json::to_string(&t.saved()).unwrap();
         let back: Tiers = serde_json::from_str(&saved).unwrap();
-        let back = back.restore(&v).expect("consistent tiers");
+        let back = back.restore(&v, m).expect("consistent tiers");
         assert_eq!(back.position, t.position);
+        assert_eq!(back, t);
         let mut other = v.clone();
         other[t.fast[0] as usize] = [0.0, 0.0];
-        assert!(serde_json::from_str::<Tiers>(&saved).unwrap().restore(&other).is_none());
+        assert!(serde_json::from_str::<Tiers>(&saved).unwrap().restore(&other, m).is_none());
+        // A majorant below the fastest particle is refused.
+        assert!(serde_json::from_str::<Tiers>(&saved).unwrap().restore(&v, 0.9 * m).is_none());
+        // Rebuilt in the same storage, the tiers are those of a fresh build.
+        assert_eq!(Tiers::build(&v, m, Some(t)), Tiers::build(&v, m, None));
+    }
+
+    /// A velocity that overflowed (inf, or NaN from inf − inf, whose sign bit may be
+    /// set) gives no tiers instead of an index past the histogram: the engine then
+    /// stops the run as an overflow.
+    #[test]
+    fn non_finite_speeds_give_no_tiers() {
+        let mut v = gas(1000, 0.03, 5);
+        let m = max_speed(&v);
+        for bad in [f64::INFINITY, f64::NAN, -f64::NAN, f64::INFINITY - f64::INFINITY] {
+            v[7] = [bad, 0.0];
+            assert!(Tiers::build(&v, m, None).is_none(), "{bad}");
+        }
     }
 }
