@@ -8,7 +8,7 @@
 use granular::collision::random::Mu;
 use granular::collision::rough::default_inertia;
 use granular::collision::{CollisionRule, Constant, RandomRestitution, Rough};
-use granular::engine::{Engine, EngineConfig, RESCALE_BAND};
+use granular::engine::{Counters, Engine, EngineConfig, RESCALE_BAND};
 use granular::forcing::FreeCooling;
 use granular::geometry::{Dim, Geometry, ImpactSampler};
 use granular::observe::mean_and_stderr;
@@ -167,23 +167,18 @@ fn tiered_run_resumes_bit_for_bit() {
     assert_eq!(resumed.checkpoint(), straight.checkpoint());
 }
 
-/// How a comparison starts: a Maxwellian, or one with every `every`-th particle
-/// `factor` times faster (a hot fraction, for which the tiers pay from the start).
-#[derive(Clone, Copy)]
-struct Start {
-    hot: Option<(usize, f64)>,
-}
-
 /// What one replica gives after `per_particle` collisions per particle: ln of the
 /// physical time (the collision rate's integral), ln T and the kurtosis ⟨v_x⁴⟩/⟨v_x²⟩²
-/// (the tail), and the candidates per collision; and whether the tiers were used.
-fn observe<R: CollisionRule<D> + Clone, const D: usize>(rule: R, start: Start, tiered: bool, seed: u64, n: usize, per_particle: u64) -> ([f64; 3], f64, bool)
+/// (the tail), and its counters; and whether the tiers were used. It starts from a
+/// Maxwellian, with every `every`-th particle `factor` times faster if `hot` says so
+/// (a hot fraction, for which the tiers pay from the start).
+fn observe<R: CollisionRule<D> + Clone, const D: usize>(rule: R, hot: Option<(usize, f64)>, tiered: bool, seed: u64, n: usize, per_particle: u64) -> ([f64; 3], Counters, bool)
 where
     Dim<D>: Geometry + ImpactSampler<D>,
 {
     let config = EngineConfig { particles: n, density: 1.0, initial_temperature: 1.0, rescale_band: RESCALE_BAND, initial_spin_variance: 1.0 };
     let mut e = Engine::<_, _, D>::new(rule.clone(), FreeCooling, config, replica_stream(seed, 0));
-    if let Some((every, factor)) = start.hot {
+    if let Some((every, factor)) = hot {
         let mut c = e.checkpoint();
         for (k, v) in c.velocity.chunks_exact_mut(D).enumerate() {
             if k % every == 0 {
@@ -208,14 +203,13 @@ where
     let s = e.snapshot();
     let (m2, m4) = s.velocity.iter().fold((0.0, 0.0), |(a, b), v| (a + v[0] * v[0], b + v[0].powi(4)));
     let kurtosis = m4 * n as f64 / (m2 * m2);
-    let c = s.counters;
-    ([s.time.ln(), temperature.ln(), kurtosis], c.candidates as f64 / c.collisions as f64, used_tiers)
+    ([s.time.ln(), temperature.ln(), kurtosis], s.counters, used_tiers)
 }
 
 /// Tiers against the single bound over 24 replicas each (seeds 5000 + r and
 /// 6000 + r: none of them used in tuning or in the checks quoted in
 /// benches/README.md).
-fn compare<R: CollisionRule<D> + Clone, const D: usize>(name: &str, rule: R, start: Start, n: usize, per_particle: u64)
+fn compare<R: CollisionRule<D> + Clone, const D: usize>(name: &str, rule: R, hot: Option<(usize, f64)>, n: usize, per_particle: u64)
 where
     Dim<D>: Geometry + ImpactSampler<D>,
 {
@@ -224,10 +218,11 @@ where
     let mut cost = [0.0, 0.0];
     for (k, tiered) in [false, true].into_iter().enumerate() {
         for r in 0..replicas {
-            let (obs, candidates, used) = observe::<R, D>(rule.clone(), start, tiered, 5000 + 1000 * k as u64 + r, n, per_particle);
+            let (obs, counters, used) = observe::<R, D>(rule.clone(), hot, tiered, 5000 + 1000 * k as u64 + r, n, per_particle);
             assert_eq!(used, tiered, "{name}, replica {r}: tiers in use = {used}");
+            assert_eq!(counters.majorant_exceedances, 0, "{name}, replica {r}, tiers = {tiered}");
             runs[k].push(obs);
-            cost[k] += candidates / replicas as f64;
+            cost[k] += counters.candidates as f64 / counters.collisions as f64 / replicas as f64;
         }
     }
     println!("{name}: candidates per collision {:.2} with the single bound, {:.2} with tiers", cost[0], cost[1]);
@@ -240,12 +235,10 @@ where
     }
 }
 
-const MAXWELLIAN: Start = Start { hot: None };
-
 /// 1D free cooling at α = 0.3: its overpopulated tail makes the tiers pay.
 #[test]
 fn tiers_sample_constant_restitution_free_cooling() {
-    compare::<_, 1>("1D, α = 0.3", Constant { alpha: 0.3 }, MAXWELLIAN, 20_000, 12);
+    compare::<_, 1>("1D, α = 0.3", Constant { alpha: 0.3 }, None, 20_000, 12);
 }
 
 /// 1D random restitution, α uniform on [0, 1.6] (rrc-uncorrelated): a power-law
@@ -253,7 +246,7 @@ fn tiers_sample_constant_restitution_free_cooling() {
 /// the threshold both ways.
 #[test]
 fn tiers_sample_random_restitution() {
-    compare::<_, 1>("1D, α ~ U[0, 1.6]", RandomRestitution { mu: Arc::new(Mu::Uniform { lo: 0.0, hi: 1.6 }) }, MAXWELLIAN, 4000, 12);
+    compare::<_, 1>("1D, α ~ U[0, 1.6]", RandomRestitution { mu: Arc::new(Mu::Uniform { lo: 0.0, hi: 1.6 }) }, None, 4000, 12);
 }
 
 /// 2D and 3D, where a collision can speed a particle past both its partner and
@@ -262,7 +255,7 @@ fn tiers_sample_random_restitution() {
 /// the hot fraction relaxes.
 #[test]
 fn tiers_sample_hot_fractions_in_2d_and_3d() {
-    let hot = Start { hot: Some((20, 6.0)) };
+    let hot = Some((20, 6.0));
     compare::<_, 2>("2D, α = 0.5, hot fraction", Constant { alpha: 0.5 }, hot, 10_000, 1);
     compare::<_, 3>("3D, α = 0.5, hot fraction", Constant { alpha: 0.5 }, hot, 10_000, 1);
     compare::<_, 2>("2D rough, α_n = 0.7, α_t = 0, hot fraction", Rough { alpha_n: 0.7, alpha_t: 0.0, q: default_inertia(2) }, hot, 10_000, 1);

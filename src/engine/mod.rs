@@ -420,14 +420,14 @@ where
                         let f = tiers.fast[s] as usize;
                         j = if i == f { j } else { i };
                         i = f;
-                        let partner_fast = tiers::speed2(&particles.velocity[j]) > tiers.threshold2;
+                        let partner_fast = dot(&particles.velocity[j], &particles.velocity[j]) > tiers.threshold2;
                         let double = if partner_fast { 2.0 } else { 1.0 };
                         (w * r.scale_fast * double, r.bound2_fast * double * double, (true, partner_fast))
                     } else {
                         // Kind A: a uniform pair, rejected (by an infinite threshold,
                         // one branch for both tests) unless both are slow.
                         let u2 = tiers.threshold2;
-                        let any_fast = (tiers::speed2(&particles.velocity[i]) > u2) | (tiers::speed2(&particles.velocity[j]) > u2);
+                        let any_fast = (dot(&particles.velocity[i], &particles.velocity[i]) > u2) | (dot(&particles.velocity[j], &particles.velocity[j]) > u2);
                         let threshold = if any_fast { f64::INFINITY } else { (w - r.p_fast) * r.scale_slow };
                         (threshold, r.bound2_slow, (false, false))
                     }

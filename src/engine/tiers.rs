@@ -25,6 +25,7 @@
 //! A lazily forced gas has stale velocities whose kicks no tier bound covers, so
 //! the tiers are used only where velocities are current (free cooling).
 
+use crate::geometry::dot;
 use serde::{Deserialize, Serialize};
 
 /// Tiers are kept only where they cut the candidate rate to this fraction of the
@@ -95,7 +96,7 @@ impl Tiers {
         }
         let mut tiers = Tiers { threshold2, fast, slots: 0, position };
         for (k, v) in velocity.iter().enumerate() {
-            if speed2(v) > threshold2 {
+            if dot(v, v) > threshold2 {
                 tiers.position[k] = tiers.fast.len() as u32;
                 tiers.fast.push(k as u32);
             }
@@ -116,7 +117,7 @@ impl Tiers {
     pub fn restore<const D: usize>(mut self, velocity: &[[f64; D]], max_speed: f64) -> Option<Self> {
         let n = velocity.len();
         let m2 = max_speed * max_speed * (1.0 + 1e-12);
-        if velocity.iter().any(|v| speed2(v).is_nan() || speed2(v) > m2) {
+        if velocity.iter().map(|v| dot(v, v)).any(|s| s.is_nan() || s > m2) {
             return None;
         }
         self.position = super::huge_page_vec(std::iter::repeat_n(SLOW, n));
@@ -126,12 +127,12 @@ impl Tiers {
         }
         for (p, &k) in self.fast.iter().enumerate() {
             let k = k as usize;
-            if k >= n || self.position[k] != SLOW || speed2(&velocity[k]) <= self.threshold2 {
+            if k >= n || self.position[k] != SLOW || dot(&velocity[k], &velocity[k]) <= self.threshold2 {
                 return None;
             }
             self.position[k] = p as u32;
         }
-        let fast_count = velocity.iter().filter(|v| speed2(v) > self.threshold2).count();
+        let fast_count = velocity.iter().filter(|v| dot(v, v) > self.threshold2).count();
         (fast_count == self.fast.len()).then_some(self)
     }
 
@@ -200,12 +201,6 @@ impl PartialEq for Tiers {
     }
 }
 
-/// Stored |v|², as the loop computes it.
-#[inline(always)]
-pub fn speed2<const D: usize>(v: &[f64; D]) -> f64 {
-    crate::geometry::dot(v, v)
-}
-
 /// Slots for a fast list of `len`: an eighth more, so that a few particles can
 /// join before the rate must change.
 fn slots_for(len: usize) -> u32 {
@@ -221,7 +216,7 @@ fn best_threshold2<const D: usize>(velocity: &[[f64; D]], max_speed: f64) -> Opt
     const SHIFT: u32 = 50;
     let mut histogram = vec![0u32; 1 << (64 - SHIFT - 1)];
     for v in velocity {
-        let s = speed2(v);
+        let s = dot(v, v);
         if !s.is_finite() {
             return None;
         }
@@ -271,12 +266,12 @@ mod tests {
     }
 
     fn max_speed(v: &[[f64; 2]]) -> f64 {
-        v.iter().map(speed2).fold(0.0, f64::max).sqrt()
+        v.iter().map(|x| dot(x, x)).fold(0.0, f64::max).sqrt()
     }
 
     /// The effective bound 2u + 2S(u)(u + m)/N at threshold u, by counting.
     fn effective_at(v: &[[f64; 2]], u: f64, m: f64) -> f64 {
-        let above = v.iter().filter(|x| speed2(x) > u * u).count();
+        let above = v.iter().filter(|x| dot(x, x) > u * u).count();
         2.0 * u + 2.0 * slots_for(above) as f64 * (u + m) / v.len() as f64
     }
 
@@ -284,12 +279,12 @@ mod tests {
     /// `position` says.
     fn check_invariant(t: &Tiers, v: &[[f64; 2]]) {
         for (k, x) in v.iter().enumerate() {
-            assert_eq!(t.is_fast(k), speed2(x) > t.threshold2, "particle {k}");
+            assert_eq!(t.is_fast(k), dot(x, x) > t.threshold2, "particle {k}");
             if t.is_fast(k) {
                 assert_eq!(t.fast[t.position[k] as usize] as usize, k);
             }
         }
-        assert_eq!(t.fast.len(), v.iter().filter(|x| speed2(x) > t.threshold2).count());
+        assert_eq!(t.fast.len(), v.iter().filter(|x| dot(x, x) > t.threshold2).count());
         assert!(t.fast.len() <= t.slots as usize);
     }
 
@@ -334,7 +329,7 @@ mod tests {
         for _ in 0..20_000 {
             let (k, _) = rng::distinct_pair(&mut rng, v.len() as u32);
             v[k] = [2.0 * u * rng::uniform(&mut rng), 0.0];
-            grew += t.update(k, speed2(&v[k])) as u32;
+            grew += t.update(k, dot(&v[k], &v[k])) as u32;
         }
         check_invariant(&t, &v);
         assert!(grew > 0, "the list never outgrew its slots");
