@@ -10,7 +10,8 @@
 //!
 //! Each granular rate is accepted collisions per second over whole chunks of N/2
 //! collisions and a maintenance (as `benches/collisions.rs`), after two collisions
-//! per particle of preparation.
+//! per particle of preparation. Three rounds alternate with the reference; each
+//! ratio is the median over the rounds, with its range (about 5 minutes).
 
 use granular::collision::Constant;
 use granular::engine::{Engine, EngineConfig, RESCALE_BAND};
@@ -67,39 +68,78 @@ fn reference() -> Option<f64> {
     Some(after.split_whitespace().next()?.parse::<f64>().ok()? * 1e6)
 }
 
-fn main() {
-    // `cargo bench` passes `--bench`; nothing to parse.
-    let t_st = granular::theory::stationary_temperature(1.0, 0.5, 2, 1.0, granular::theory::a2_heated(0.5, 2));
+/// Collisions per particle of one measure: at least 4·10⁶ collisions (about a second;
+/// shorter measures at N = 10⁴ scattered threefold), one per particle at N = 10⁷.
+fn per_particle(n: usize) -> f64 {
+    (4e6 / n as f64).max(1.0)
+}
+
+/// One round of granular's measures: the 2D white-noise rates at each N, 1D free
+/// cooling, one replica on one thread and two on two.
+struct Round {
+    white_noise: Vec<(usize, f64)>,
+    cooling: f64,
+    one: f64,
+    two: f64,
+}
+
+fn round(t_st: f64) -> Round {
     let noise = WhiteNoise::translational(1.0);
-    let before = reference();
-    let mut rates = Vec::new();
+    let mut white_noise = Vec::new();
     for n in [10_000, 100_000, 1_000_000, 10_000_000] {
-        let per_particle = if n >= 10_000_000 { 1.0 } else { 10.0 };
-        let r = rate::<_, 2>(n, noise, t_st, per_particle, 0);
+        let r = rate::<_, 2>(n, noise, t_st, per_particle(n), 0);
         println!("granular 2D white noise, N = {n:>8}: {:.3}·10⁶ collisions/s", r / 1e6);
-        rates.push((n, r));
+        white_noise.push((n, r));
     }
-    let cooling = rate::<_, 1>(100_000, FreeCooling, 1.0, 10.0, 0);
+    let cooling = rate::<_, 1>(100_000, FreeCooling, 1.0, per_particle(100_000), 0);
     println!("granular 1D free cooling, N = 100000: {:.3}·10⁶ collisions/s", cooling / 1e6);
-    let one = rate::<_, 2>(100_000, noise, t_st, 10.0, 0);
+    let one = rate::<_, 2>(100_000, noise, t_st, per_particle(100_000), 0);
     let (two_a, two_b) = std::thread::scope(|s| {
-        let a = s.spawn(|| rate::<_, 2>(100_000, noise, t_st, 10.0, 0));
-        let b = s.spawn(|| rate::<_, 2>(100_000, noise, t_st, 10.0, 1));
+        let a = s.spawn(|| rate::<_, 2>(100_000, noise, t_st, per_particle(100_000), 0));
+        let b = s.spawn(|| rate::<_, 2>(100_000, noise, t_st, per_particle(100_000), 1));
         (a.join().unwrap(), b.join().unwrap())
     });
     println!("2 replicas on 2 threads: {:.3}·10⁶ collisions/s together, {:.2}× one thread ({:.3}·10⁶)", (two_a + two_b) / 1e6, (two_a + two_b) / one, one / 1e6);
-    let after = reference();
-    match (before, after) {
-        (Some(b), Some(a)) => {
-            let reference = 0.5 * (a + b);
-            println!("reference (mean of the runs before and after): {:.3}·10⁶ collisions/s", reference / 1e6);
-            for (n, r) in &rates {
-                println!("ratio, 2D white noise, N = {n:>8}: {:.2}×  (target at N = 10⁵: ≥ 5×)", r / reference);
-            }
-            println!("ratio, 1D free cooling (N = 10⁵) to the reference's 2D rate: {:.2}×  (target ≥ 10×)", cooling / reference);
-            let (small, large) = (rates[0].1, rates[3].1);
-            println!("cost per collision at N = 10⁷ against N = 10⁴: {:.2}×  (target ≤ 1.5×)", small / large);
-        }
-        _ => println!("reference loop unavailable (../shared/speed-reference): ratios not computed"),
+    Round { white_noise, cooling, one, two: two_a + two_b }
+}
+
+/// Median, smallest and largest of a few per-round values.
+fn spread(mut values: Vec<f64>) -> String {
+    values.sort_by(f64::total_cmp);
+    let k = values.len();
+    let median = if k % 2 == 1 { values[k / 2] } else { 0.5 * (values[k / 2 - 1] + values[k / 2]) };
+    format!("{median:.2}× (rounds {:.2}–{:.2})", values[0], values[k - 1])
+}
+
+fn main() {
+    // `cargo bench` passes `--bench`; nothing to parse. This VM's speed drifts by
+    // ±30 % within minutes, so the reference and granular alternate: `ROUNDS`
+    // rounds, the reference before and after each, every ratio taken within its
+    // round (against the mean of the two reference runs around it) and reported
+    // as the median and range over the rounds.
+    const ROUNDS: usize = 3;
+    let t_st = granular::theory::stationary_temperature(1.0, 0.5, 2, 1.0, granular::theory::a2_heated(0.5, 2));
+    let Some(mut before) = reference() else {
+        println!("reference loop unavailable (../shared/speed-reference): ratios not computed");
+        return;
+    };
+    let mut rounds = Vec::new();
+    for _ in 0..ROUNDS {
+        let measured = round(t_st);
+        let Some(after) = reference() else {
+            println!("reference loop failed: ratios not computed");
+            return;
+        };
+        rounds.push((0.5 * (before + after), measured));
+        before = after;
     }
+    let references: Vec<f64> = rounds.iter().map(|(r, _)| *r).collect();
+    println!("reference per round (mean of the runs around it): {}", references.iter().map(|r| format!("{:.3}", r / 1e6)).collect::<Vec<_>>().join(", ") + "·10⁶ collisions/s");
+    for (k, n) in [10_000, 100_000, 1_000_000, 10_000_000].iter().enumerate() {
+        let ratios = rounds.iter().map(|(r, m)| m.white_noise[k].1 / r).collect();
+        println!("ratio, 2D white noise, N = {n:>8}: {}  (target at N = 10⁵: ≥ 5×)", spread(ratios));
+    }
+    println!("ratio, 1D free cooling (N = 10⁵) to the reference's 2D rate: {}  (target ≥ 10×)", spread(rounds.iter().map(|(r, m)| m.cooling / r).collect()));
+    println!("2 replicas on 2 threads against one: {}  (target ≥ 1.8×)", spread(rounds.iter().map(|(_, m)| m.two / m.one).collect()));
+    println!("cost per collision at N = 10⁷ against N = 10⁴: {}  (target ≤ 1.5×)", spread(rounds.iter().map(|(_, m)| m.white_noise[0].1 / m.white_noise[3].1).collect()));
 }

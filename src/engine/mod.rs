@@ -784,13 +784,16 @@ pub fn huge_page_vec<T>(items: impl ExactSizeIterator<Item = T>) -> Vec<T> {
     v
 }
 
-/// A hint to fetch `x`'s cache line; it changes no result.
+/// A hint to fetch `x`'s cache line; it changes no result. Into L2 (`T1`), not L1:
+/// at N = 10⁷ the loop stalls on the prefetch instructions themselves, and the T1
+/// hint ran faster there and no slower at N ≤ 10⁵ (benches/README.md, 2026-12-17,
+/// fourth session).
 #[inline(always)]
 fn prefetch<T>(x: &T) {
     #[cfg(target_arch = "x86_64")]
     // SAFETY: prefetching is a hint; it never faults, even for invalid addresses.
     unsafe {
-        core::arch::x86_64::_mm_prefetch(x as *const T as *const i8, core::arch::x86_64::_MM_HINT_T0);
+        core::arch::x86_64::_mm_prefetch(x as *const T as *const i8, core::arch::x86_64::_MM_HINT_T1);
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = x;
