@@ -229,28 +229,34 @@ fn exponential_fit(points: &[(f64, f64)], tau_guess: f64) -> (f64, f64) {
 /// With ν ∝ √T and κ = ζ/ν = (1 − α²)/d (Maxwellian), dT/dτ = 2D/ν(T) − κT, i.e.
 /// for x = T/T_st − 1: dx/dτ = κ[(1 + x)^(−1/2) − (1 + x)], whose linear rate is
 /// (3/2)κ (relaxation time 2/(3κ); 1/(1−α²) sets its scale). The measurement:
-/// T∞ + A e^(−τ/τ_fit) fitted from where x first falls below 0.3, in each of four
+/// T∞ + A e^(−τ/τ_fit) fitted from where x first falls below 0.3, in each of eight
 /// independent runs (mean ± standard error); the expectation: the same fit applied
 /// to the solution of the ODE on the same points, so that the nonlinearity of the
 /// window is in the expectation, not in an allowance. In d = 2 near-elastic
 /// collisions relax the shape within a few collisions and the ODE should hold; in
 /// d = 1 elastic collisions only exchange velocities, the shape relaxes far more
 /// slowly than T, and the T-only ODE is not expected to hold (reported, not checked).
+/// Eight runs, not four: T's fluctuations relax on the same time τ, so one run's
+/// fit scatters by about 6 % (standard deviation 40 over 18 runs of 8 replicas at
+/// d = 2), and a standard error from four runs (3 degrees of freedom) is itself
+/// unreliable. Four runs once gave 669.4 ± 3.0 against the ODE's 692.6 (a
+/// 7.7σ failure); eighteen runs (those four and fourteen more) gave 688.4 ± 9.4.
 /// Then the same scene with a 20-collision warm-up: the drift warning must fire.
 pub fn slow_relaxation(lab: &mut Lab, budget: Budget, d: usize) -> Result<(f64, f64, f64, bool, Vec<Case>), Halt> {
     let alpha = 0.999;
     let kappa = theory::cooling_per_collision(alpha, d, 0.0);
     let tau = 2.0 / (3.0 * kappa);
-    let (n, r) = match budget {
-        Budget::Quick => (1_000, 4),
-        Budget::Full => (4_000, 8),
+    // Particles, replicas per run, runs (the quick budget splits its replicas).
+    let (n, r, groups) = match budget {
+        Budget::Quick => (1_000, 2, 8u64),
+        Budget::Full => (4_000, 8, 8u64),
     };
     let t_st = theory::stationary_temperature(1.0, alpha, d, 1.0, 0.0);
     let span = 8.0 * tau;
     let samples = (span / 2.0) as usize;
     let (mut fits, mut expected_fits) = (Vec::new(), Vec::new());
     let mut last = None;
-    let mut scenes: Vec<Scene> = (0..4u64)
+    let mut scenes: Vec<Scene> = (0..groups)
         .map(|group| {
             let mut s = built_in(d, &format!("rule = \"constant\"\nalpha = {alpha}"), "kind = \"white-noise\"\nstrength = 1.0", n, r, samples, 970 + 10 * d as u64 + group, 0.0);
             s.sampling.interval = 2.0;
@@ -258,7 +264,7 @@ pub fn slow_relaxation(lab: &mut Lab, budget: Budget, d: usize) -> Result<(f64, 
             s
         })
         .collect();
-    let mut short = built_in(d, &format!("rule = \"constant\"\nalpha = {alpha}"), "kind = \"white-noise\"\nstrength = 1.0", n, r.min(4), 200, 971, 20.0);
+    let mut short = built_in(d, &format!("rule = \"constant\"\nalpha = {alpha}"), "kind = \"white-noise\"\nstrength = 1.0", n, 4, 200, 971, 20.0);
     short.initial_temperature = Some(4.0 * t_st);
     scenes.push(short);
     let mut runs = lab.try_runs(&scenes)?;
@@ -292,7 +298,7 @@ pub fn slow_relaxation(lab: &mut Lab, budget: Budget, d: usize) -> Result<(f64, 
         last = Some(report);
     }
     let ((m, se), (e, _)) = (mean_and_stderr(&fits), mean_and_stderr(&expected_fits));
-    let report = last.expect("four runs");
+    let report = last.expect("eight runs");
     let checked = d >= 2;
     let relax = Case {
         name: format!("α = 0.999, d = {d}, white noise, from T0 = 4 T_st"),
@@ -301,7 +307,7 @@ pub fn slow_relaxation(lab: &mut Lab, budget: Budget, d: usize) -> Result<(f64, 
         } else {
             "slow relaxation in d = 1, where collisions barely change the shape: a finding, not a check"
         },
-        measured: format!("τ_fit = {m:.1} ± {se:.1} collisions per particle (4 runs of {r} replicas)"),
+        measured: format!("τ_fit = {m:.1} ± {se:.1} collisions per particle ({groups} runs of {r} replicas)"),
         expected: format!(
             "{e:.1} from the ODE on the same points (linear limit 2/(3κ) = {tau:.1}, κ = (1−α²)/d = {kappa:.5}; 1/(1−α²) = {:.1})",
             1.0 / (1.0 - alpha * alpha)
