@@ -8,8 +8,11 @@
 //! - `slot`: velocity and clock of a particle in one 32-byte aligned slot (two).
 //!
 //! Each with the prefetch into L1 (`T0`) and into L2 (`T1`, what the engine uses), at
-//! N = 10⁴ and 10⁷, in nanoseconds per candidate. Run: `cargo bench --bench layout`.
-//! It measures no result of the crate; benches/README.md says what was concluded.
+//! N = 10⁴ and 10⁷, in nanoseconds per candidate: three rounds, the two layouts in
+//! alternating order (this VM drifts within minutes), median and range. Both
+//! layouts must give bit-identical Σ|g|², or the bench stops. Run:
+//! `cargo bench --bench layout` (about half a minute). It measures no result of the
+//! crate; benches/README.md says what was concluded.
 
 use granular::engine::{huge_page_vec, LOOKAHEAD};
 use granular::rng::{self, replica_stream, Stream};
@@ -22,6 +25,8 @@ struct Slot {
     velocity: [f64; 2],
     clock: f64,
 }
+
+const _: () = assert!(std::mem::size_of::<Slot>() == 32 && std::mem::align_of::<Slot>() == 32);
 
 #[derive(Clone, Copy, PartialEq)]
 enum Hint {
@@ -103,11 +108,11 @@ impl Layout for Slots {
     }
 }
 
-/// Nanoseconds per candidate over `candidates` lazy candidates; also returns the
-/// count of |g|² above a level, so that no work is optimised away.
-fn run<L: Layout>(layout: &mut L, n: usize, candidates: usize, hint: Hint, rng: &mut Stream) -> (f64, u64) {
+/// Nanoseconds per candidate over `candidates` lazy candidates; also returns Σ|g|²,
+/// which both layouts must give to the bit (the same draws, the same arithmetic).
+fn run<L: Layout>(layout: &mut L, n: usize, candidates: usize, hint: Hint, rng: &mut Stream) -> (f64, f64) {
     let mut ring = [(0usize, 1usize); LOOKAHEAD];
-    let (mut t, mut above) = (0.0, 0u64);
+    let (mut t, mut sum) = (0.0, 0.0);
     let start = Instant::now();
     for k in 0..candidates {
         let (i, j) = ring[k % LOOKAHEAD];
@@ -122,24 +127,58 @@ fn run<L: Layout>(layout: &mut L, n: usize, candidates: usize, hint: Hint, rng: 
         layout.kick(j, aj * w, t);
         let (vi, vj) = (layout.velocity(i), layout.velocity(j));
         let g = [vi[0] - vj[0], vi[1] - vj[1]];
-        above += (g[0] * g[0] + g[1] * g[1] > 0.5) as u64;
+        sum += g[0] * g[0] + g[1] * g[1];
     }
-    (start.elapsed().as_secs_f64() * 1e9 / candidates as f64, above)
+    (start.elapsed().as_secs_f64() * 1e9 / candidates as f64, std::hint::black_box(sum))
+}
+
+/// Unit-variance velocities, the same for both layouts (their own stream).
+fn velocities(n: usize) -> Vec<[f64; 2]> {
+    let mut rng = replica_stream(2, 0);
+    (0..n).map(|_| [rng::normal(&mut rng), rng::normal(&mut rng)]).collect()
+}
+
+/// Median and range of a few timings.
+fn spread(mut x: Vec<f64>) -> (f64, f64, f64) {
+    x.sort_by(f64::total_cmp);
+    (x[x.len() / 2], x[0], x[x.len() - 1])
 }
 
 fn main() {
     // `cargo bench` passes `--bench`; nothing to parse.
+    const ROUNDS: usize = 3;
     let candidates = 40_000_000;
     for n in [10_000, 10_000_000] {
+        let v = velocities(n);
         for hint in [Hint::L1, Hint::L2] {
             let name = if hint == Hint::L1 { "T0" } else { "T1" };
-            let mut separate = Separate { velocity: huge_page_vec(std::iter::repeat_n([0.1, 0.2], n)), clock: huge_page_vec(std::iter::repeat_n(0.0, n)) };
-            let (a, count_a) = run(&mut separate, n, candidates, hint, &mut replica_stream(1, 0));
-            drop(separate);
-            let mut slots = Slots(huge_page_vec(std::iter::repeat_n(Slot { velocity: [0.1, 0.2], clock: 0.0 }, n)));
-            let (b, count_b) = run(&mut slots, n, candidates, hint, &mut replica_stream(1, 0));
-            assert_eq!(count_a, count_b, "the two layouts must do the same work");
-            println!("N = {n:>8}, prefetch {name}: separate arrays {a:5.1} ns/candidate, 32-byte slots {b:5.1} ns/candidate ({:.2}×)", a / b);
+            let (mut separate_ns, mut slot_ns) = (Vec::new(), Vec::new());
+            for round in 0..ROUNDS {
+                let separate = || {
+                    let mut layout = Separate { velocity: huge_page_vec(v.iter().copied()), clock: huge_page_vec(std::iter::repeat_n(0.0, n)) };
+                    run(&mut layout, n, candidates, hint, &mut replica_stream(1, 0))
+                };
+                let slots = || {
+                    let mut layout = Slots(huge_page_vec(v.iter().map(|&velocity| Slot { velocity, clock: 0.0 })));
+                    run(&mut layout, n, candidates, hint, &mut replica_stream(1, 0))
+                };
+                // Alternate which layout runs first.
+                let ((a, sum_a), (b, sum_b)) = if round % 2 == 0 {
+                    let a = separate();
+                    (a, slots())
+                } else {
+                    let b = slots();
+                    (separate(), b)
+                };
+                assert_eq!(sum_a.to_bits(), sum_b.to_bits(), "the two layouts must do the same work");
+                separate_ns.push(a);
+                slot_ns.push(b);
+            }
+            let ratios = separate_ns.iter().zip(&slot_ns).map(|(a, b)| a / b).collect();
+            let ((a, a_lo, a_hi), (b, b_lo, b_hi), (r, r_lo, r_hi)) = (spread(separate_ns), spread(slot_ns), spread(ratios));
+            println!(
+                "N = {n:>8}, prefetch {name}: separate arrays {a:5.1} ns/candidate ({a_lo:.1}–{a_hi:.1}), 32-byte slots {b:5.1} ({b_lo:.1}–{b_hi:.1}); slots faster by {r:.2}× ({r_lo:.2}–{r_hi:.2}), median of {ROUNDS} rounds"
+            );
         }
     }
 }

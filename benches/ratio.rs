@@ -11,7 +11,7 @@
 //! Each granular rate is accepted collisions per second over whole chunks of N/2
 //! collisions and a maintenance (as `benches/collisions.rs`), after two collisions
 //! per particle of preparation. Three rounds alternate with the reference; each
-//! ratio is the median over the rounds, with its range (about 5 minutes).
+//! ratio is the median over the rounds, with its range (about 3.5 minutes).
 
 use granular::collision::Constant;
 use granular::engine::{Engine, EngineConfig, RESCALE_BAND};

@@ -785,9 +785,9 @@ pub fn huge_page_vec<T>(items: impl ExactSizeIterator<Item = T>) -> Vec<T> {
 }
 
 /// A hint to fetch `x`'s cache line; it changes no result. Into L2 (`T1`), not L1:
-/// at N = 10⁷ the loop stalls on the prefetch instructions themselves, and the T1
-/// hint ran faster there and no slower at N ≤ 10⁵ (benches/README.md, 2026-12-17,
-/// fourth session).
+/// at N = 10⁷ perf's samples pile up right after the prefetch instructions, and the
+/// T1 hint ran about 9 % faster there (2D white noise) and within the noise at
+/// N ≤ 10⁵ (benches/README.md, 2026-12-17, fourth session).
 #[inline(always)]
 fn prefetch<T>(x: &T) {
     #[cfg(target_arch = "x86_64")]
