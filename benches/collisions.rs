@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 const SIZES: [usize; 3] = [10_000, 100_000, 1_000_000];
 
 /// Times one collision per particle (N/2 collisions and a maintenance pass) on a copy
-/// of an engine prepared two collisions per particle after a Maxwellian start at
+/// of an engine prepared four collisions per particle (2N collisions) after a Maxwellian start at
 /// `initial_temperature`. Every iteration starts from the same prepared state, so a
 /// gas that drifts (free cooling of rods can cluster in velocity over hundreds of
 /// collisions per particle) does not change what is measured.
@@ -70,7 +70,7 @@ fn engines(c: &mut Criterion) {
     bench_engine::<_, _, 2>(c, "constant_white_2d", rule, noise, t_st(2));
     bench_engine::<_, _, 3>(c, "constant_white_3d", rule, noise, t_st(3));
     // Rough and Walton at the same α_n, started at the smooth T_st (the steady state
-    // is reached within the preparation's two collisions per particle to ~10 %).
+    // is reached within the preparation's four collisions per particle to ~10 %).
     let rough = |d| Rough { alpha_n: alpha, alpha_t: 0.0, q: granular::collision::rough::default_inertia(d) };
     bench_engine::<_, _, 2>(c, "rough_white_2d", rough(2), noise, t_st(2));
     bench_engine::<_, _, 3>(c, "rough_white_3d", rough(3), noise, t_st(3));

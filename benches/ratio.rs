@@ -9,7 +9,7 @@
 //! - two replicas of the 2D loop on two threads against one.
 //!
 //! Each granular rate is accepted collisions per second over whole chunks of N/2
-//! collisions and a maintenance (as `benches/collisions.rs`), after two collisions
+//! collisions and a maintenance (as `benches/collisions.rs`), after four collisions
 //! per particle of preparation. Three rounds alternate with the reference; each
 //! ratio is the median over the rounds, with its range (about 3.5 minutes).
 
@@ -23,7 +23,8 @@ use std::process::Command;
 use std::time::Instant;
 
 /// Accepted collisions per second of one replica: `per_particle` collisions per
-/// particle after two of preparation.
+/// particle (2·collisions/N, as `granular run` counts them: each chunk of N/2
+/// collisions is one per particle) after four of preparation.
 fn rate<F: Forcing, const D: usize>(n: usize, forcing: F, temperature: f64, per_particle: f64, replica: u64) -> f64
 where
     Dim<D>: Geometry + ImpactSampler<D>,
@@ -36,7 +37,7 @@ where
         e.run_collisions(target).unwrap();
         e.maintain();
     }
-    let chunks = (2.0 * per_particle).ceil() as u64;
+    let chunks = per_particle.ceil() as u64;
     let start = Instant::now();
     for _ in 0..chunks {
         let target = e.counters().collisions + chunk;
@@ -69,9 +70,9 @@ fn reference() -> Option<f64> {
 }
 
 /// Collisions per particle of one measure: at least 4·10⁶ collisions (about a second;
-/// shorter measures at N = 10⁴ scattered threefold), one per particle at N = 10⁷.
+/// shorter measures at N = 10⁴ scattered threefold), two per particle at N = 10⁷.
 fn per_particle(n: usize) -> f64 {
-    (4e6 / n as f64).max(1.0)
+    (8e6 / n as f64).max(2.0)
 }
 
 /// One round of granular's measures: the 2D white-noise rates at each N, 1D free
