@@ -18,6 +18,9 @@ use granular::engine::{huge_page_vec, LOOKAHEAD};
 use granular::rng::{self, replica_stream, Stream};
 use std::time::Instant;
 
+mod support;
+use support::median_and_range;
+
 /// A particle's velocity and clock in one aligned slot: two per cache line.
 #[repr(C, align(32))]
 #[derive(Clone, Copy)]
@@ -138,12 +141,6 @@ fn velocities(n: usize) -> Vec<[f64; 2]> {
     (0..n).map(|_| [rng::normal(&mut rng), rng::normal(&mut rng)]).collect()
 }
 
-/// Median and range of a few timings.
-fn spread(mut x: Vec<f64>) -> (f64, f64, f64) {
-    x.sort_by(f64::total_cmp);
-    (x[x.len() / 2], x[0], x[x.len() - 1])
-}
-
 fn main() {
     // `cargo bench` passes `--bench`; nothing to parse.
     const ROUNDS: usize = 3;
@@ -175,7 +172,7 @@ fn main() {
                 slot_ns.push(b);
             }
             let ratios = separate_ns.iter().zip(&slot_ns).map(|(a, b)| a / b).collect();
-            let ((a, a_lo, a_hi), (b, b_lo, b_hi), (r, r_lo, r_hi)) = (spread(separate_ns), spread(slot_ns), spread(ratios));
+            let ((a, a_lo, a_hi), (b, b_lo, b_hi), (r, r_lo, r_hi)) = (median_and_range(separate_ns), median_and_range(slot_ns), median_and_range(ratios));
             println!(
                 "N = {n:>8}, prefetch {name}: separate arrays {a:5.1} ns/candidate ({a_lo:.1}–{a_hi:.1}), 32-byte slots {b:5.1} ({b_lo:.1}–{b_hi:.1}); slots faster by {r:.2}× ({r_lo:.2}–{r_hi:.2}), median of {ROUNDS} rounds"
             );

@@ -22,6 +22,8 @@ use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
 
+mod support;
+
 /// Accepted collisions per second of one replica: `per_particle` collisions per
 /// particle (2·collisions/N, as `granular run` counts them: each chunk of N/2
 /// collisions is one per particle) after four of preparation.
@@ -104,12 +106,10 @@ fn round(t_st: f64) -> Round {
     Round { white_noise, cooling, one, two: two_a + two_b }
 }
 
-/// Median, smallest and largest of a few per-round values.
-fn spread(mut values: Vec<f64>) -> String {
-    values.sort_by(f64::total_cmp);
-    let k = values.len();
-    let median = if k % 2 == 1 { values[k / 2] } else { 0.5 * (values[k / 2 - 1] + values[k / 2]) };
-    format!("{median:.2}× (rounds {:.2}–{:.2})", values[0], values[k - 1])
+/// Median and range of the per-round ratios, as printed.
+fn spread(values: Vec<f64>) -> String {
+    let (median, lo, hi) = support::median_and_range(values);
+    format!("{median:.2}× (rounds {lo:.2}–{hi:.2})")
 }
 
 fn main() {

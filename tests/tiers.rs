@@ -18,14 +18,6 @@ use std::sync::Arc;
 mod common;
 use common::check;
 
-/// Elastic rods (d = 1, α = 1) only exchange velocities, so the set of speeds, and
-/// with it the total collision rate R = nσ·(N/2)·⟨|v_i − v_j|⟩ over distinct pairs,
-/// never changes: the K-th collision happens at a Gamma(K, R) time, mean K/R,
-/// relative standard deviation 1/√K. A tenth of the rods are made 8 times faster,
-/// so that one of them takes part in about 58 % of the collisions and two of them in
-/// 4 %: counting the tiers' fast–fast pairs once instead of halving their acceptance
-/// moves the time by 2.9 %, 59σ (checked by mutating the engine). With the single bound as
-/// a control.
 /// 2000 elastic rods, a tenth of them 8 times faster, at unit temperature (so that
 /// no renormalisation happens), after one maintenance; and their exact collision
 /// rate R = nσ·Σ_{i<j}|v_i − v_j|/(N − 1).
@@ -71,6 +63,14 @@ fn elastic_rods_keep_their_rate(tiered: bool) {
     assert_eq!(c.majorant_exceedances, 0);
 }
 
+/// Elastic rods (d = 1, α = 1) only exchange velocities, so the set of speeds, and
+/// with it the total collision rate R = nσ·(N/2)·⟨|v_i − v_j|⟩ over distinct pairs,
+/// never changes: the K-th collision happens at a Gamma(K, R) time, mean K/R,
+/// relative standard deviation 1/√K. A tenth of the rods are made 8 times faster,
+/// so that one of them takes part in about 58 % of the collisions and two of them in
+/// 4 %: counting the tiers' fast–fast pairs once instead of halving their acceptance
+/// moves the time by 2.9 %, 59σ (checked by mutating the engine). With the single
+/// bound as a control.
 #[test]
 fn tiers_keep_the_exact_rate_of_elastic_rods() {
     elastic_rods_keep_their_rate(true);
@@ -167,7 +167,8 @@ fn tiered_run_resumes_bit_for_bit() {
     assert_eq!(resumed.checkpoint(), straight.checkpoint());
 }
 
-/// What one replica gives after `per_particle` collisions per particle: ln of the
+/// What one replica gives after `per_particle` collisions per particle (2·collisions/N,
+/// as `granular run` counts them: each chunk of N/2 collisions is one): ln of the
 /// physical time (the collision rate's integral), ln T and the kurtosis ⟨v_x⁴⟩/⟨v_x²⟩²
 /// (the tail), and its counters; and whether the tiers were used. It starts from a
 /// Maxwellian, with every `every`-th particle `factor` times faster if `hot` says so
@@ -194,7 +195,7 @@ where
     let chunk = (n / 2) as u64;
     let mut used_tiers = e.uses_tiers();
     let first = e.counters().collisions;
-    for k in 1..=2 * per_particle {
+    for k in 1..=per_particle {
         e.run_collisions(first + k * chunk).unwrap();
         e.maintain();
         used_tiers |= e.uses_tiers();
@@ -238,7 +239,7 @@ where
 /// 1D free cooling at α = 0.3: its overpopulated tail makes the tiers pay.
 #[test]
 fn tiers_sample_constant_restitution_free_cooling() {
-    compare::<_, 1>("1D, α = 0.3", Constant { alpha: 0.3 }, None, 20_000, 12);
+    compare::<_, 1>("1D, α = 0.3", Constant { alpha: 0.3 }, None, 20_000, 24);
 }
 
 /// 1D random restitution, α uniform on [0, 1.6] (rrc-uncorrelated): a power-law
@@ -246,17 +247,17 @@ fn tiers_sample_constant_restitution_free_cooling() {
 /// the threshold both ways.
 #[test]
 fn tiers_sample_random_restitution() {
-    compare::<_, 1>("1D, α ~ U[0, 1.6]", RandomRestitution { mu: Arc::new(Mu::Uniform { lo: 0.0, hi: 1.6 }) }, None, 4000, 12);
+    compare::<_, 1>("1D, α ~ U[0, 1.6]", RandomRestitution { mu: Arc::new(Mu::Uniform { lo: 0.0, hi: 1.6 }) }, None, 4000, 24);
 }
 
 /// 2D and 3D, where a collision can speed a particle past both its partner and
 /// the old max|v| (the bound is raised mid-call), with spins for rough discs: a
-/// twentieth of the particles 6 times faster, for one collision per particle, while
+/// twentieth of the particles 6 times faster, for two collisions per particle, while
 /// the hot fraction relaxes.
 #[test]
 fn tiers_sample_hot_fractions_in_2d_and_3d() {
     let hot = Some((20, 6.0));
-    compare::<_, 2>("2D, α = 0.5, hot fraction", Constant { alpha: 0.5 }, hot, 10_000, 1);
-    compare::<_, 3>("3D, α = 0.5, hot fraction", Constant { alpha: 0.5 }, hot, 10_000, 1);
-    compare::<_, 2>("2D rough, α_n = 0.7, α_t = 0, hot fraction", Rough { alpha_n: 0.7, alpha_t: 0.0, q: default_inertia(2) }, hot, 10_000, 1);
+    compare::<_, 2>("2D, α = 0.5, hot fraction", Constant { alpha: 0.5 }, hot, 10_000, 2);
+    compare::<_, 3>("3D, α = 0.5, hot fraction", Constant { alpha: 0.5 }, hot, 10_000, 2);
+    compare::<_, 2>("2D rough, α_n = 0.7, α_t = 0, hot fraction", Rough { alpha_n: 0.7, alpha_t: 0.0, q: default_inertia(2) }, hot, 10_000, 2);
 }
