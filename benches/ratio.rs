@@ -18,8 +18,6 @@ use granular::engine::{Engine, EngineConfig, RESCALE_BAND};
 use granular::forcing::{Forcing, FreeCooling, WhiteNoise};
 use granular::geometry::{Dim, Geometry, ImpactSampler};
 use granular::rng::replica_stream;
-use std::path::Path;
-use std::process::Command;
 use std::time::Instant;
 
 mod support;
@@ -47,28 +45,6 @@ where
         e.maintain();
     }
     (chunks * chunk) as f64 / start.elapsed().as_secs_f64()
-}
-
-/// The reference loop's accepted collisions per second at N = 10⁵, from its own
-/// report line (`coll/s: X M`).
-fn reference() -> Option<f64> {
-    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let binary = manifest.join("target/speed-reference/release/dsmc_speed");
-    if !binary.exists() {
-        let built = Command::new("cargo")
-            .args(["build", "--release", "--manifest-path", "../shared/speed-reference/Cargo.toml", "--target-dir", "target/speed-reference"])
-            .current_dir(manifest)
-            .status()
-            .ok()?;
-        if !built.success() {
-            return None;
-        }
-    }
-    let out = Command::new(&binary).args(["dsmc", "100000"]).output().ok()?;
-    let text = String::from_utf8_lossy(&out.stdout);
-    println!("reference: {}", text.trim());
-    let after = text.split("coll/s:").nth(1)?;
-    Some(after.split_whitespace().next()?.parse::<f64>().ok()? * 1e6)
 }
 
 /// Collisions per particle of one measure: at least 4·10⁶ collisions (about a second;
@@ -120,14 +96,14 @@ fn main() {
     // as the median and range over the rounds.
     const ROUNDS: usize = 3;
     let t_st = granular::theory::stationary_temperature(1.0, 0.5, 2, 1.0, granular::theory::a2_heated(0.5, 2));
-    let Some(mut before) = reference() else {
+    let Some(mut before) = support::reference() else {
         println!("reference loop unavailable (../shared/speed-reference): ratios not computed");
         return;
     };
     let mut rounds = Vec::new();
     for _ in 0..ROUNDS {
         let measured = round(t_st);
-        let Some(after) = reference() else {
+        let Some(after) = support::reference() else {
             println!("reference loop failed: ratios not computed");
             return;
         };

@@ -789,7 +789,7 @@ pub fn huge_page_vec<T>(items: impl ExactSizeIterator<Item = T>) -> Vec<T> {
 /// T1 hint ran about 9 % faster there (2D white noise) and within the noise at
 /// N ≤ 10⁵ (benches/README.md, 2026-12-17, fourth session).
 #[inline(always)]
-fn prefetch<T>(x: &T) {
+pub fn prefetch<T>(x: &T) {
     #[cfg(target_arch = "x86_64")]
     // SAFETY: prefetching is a hint; it never faults, even for invalid addresses.
     unsafe {
@@ -832,20 +832,35 @@ struct Spread {
 
 /// The sums behind the temperature, the running Σ|v|² and the majorant, in one pass
 /// and in a fixed order (Σ|v − c|² component by component in particle order), so
-/// that a maintenance and a fresh start give the same bits.
+/// that a maintenance and a fresh start give the same bits. The maximum, which is
+/// exact in any order, is kept in `MAX_LANES` running maxima (particle k in lane
+/// k mod `MAX_LANES`): one chain of `f64::max` per particle was the slowest part of
+/// `maintain` (its NaN handling makes each step several instructions long).
 fn spread_about<const D: usize>(velocity: &[[f64; D]], centre: &[f64; D], with_sum_v2: bool) -> Spread {
+    const MAX_LANES: usize = 4;
     let mut sums = Spread { spread: 0.0, sum_v2: 0.0, max2: 0.0 };
-    for v in velocity {
+    let mut max2 = [0.0f64; MAX_LANES];
+    let spread_one = |sums: &mut Spread, v: &[f64; D]| {
         let mut d2 = 0.0;
         for k in 0..D {
             let x = (v[k] - centre[k]) * (v[k] - centre[k]);
             d2 += x;
             sums.spread += x;
         }
-        sums.max2 = sums.max2.max(d2);
         if with_sum_v2 {
             sums.sum_v2 += dot(v, v);
         }
+        d2
+    };
+    let mut chunks = velocity.chunks_exact(MAX_LANES);
+    for chunk in &mut chunks {
+        for (lane, v) in max2.iter_mut().zip(chunk) {
+            *lane = lane.max(spread_one(&mut sums, v));
+        }
     }
+    for (lane, v) in max2.iter_mut().zip(chunks.remainder()) {
+        *lane = lane.max(spread_one(&mut sums, v));
+    }
+    sums.max2 = max2.into_iter().fold(0.0, f64::max);
     sums
 }
