@@ -1,31 +1,38 @@
-//! How fast the 2D white-noise candidate can be made without changing what it draws:
-//! a throwaway loop of the engine's algorithm with none of its generality, run beside
+//! How fast the engine's candidates can be made without changing what they draw: its
+//! two hot loops rewritten as bare loops with none of its generality, run beside
 //! `Engine::run_collisions` and the shipped reference loop (../shared/speed-reference),
-//! so that #13's 5× target can be judged against a straightforward rewrite.
+//! so that #13's 5× and 10× targets can be judged against a plain rewrite.
 //!
-//! `bare` is the engine's lazy 2D candidate written as tightly as plainly possible:
-//! local slices, no rule, forcing, tier or counter code, the same deviates from
-//! `granular::rng` in the same order (pair eight candidates ahead and prefetched,
-//! exponential wait, four Gaussians of the two kicks, 32-bit acceptance uniform, the
-//! impact sine on acceptance), the same bound and the same maintenance passes (the
-//! centre of mass, the spread and 2·max|v − V| every N/2 collisions). `words` is its
-//! random part alone: the same deviates per candidate (the impact sine every sixth),
-//! no memory, no kicks. Each prints nanoseconds per candidate; `engine` and `bare`
-//! also their candidates per collision and their stored temperature averaged over
-//! the 40 maintenances of the untimed preparation, which must be close (the same
-//! physics at other seeds). (The `Minimal` loop of `benches/collisions.rs`
-//! is another thing: the reference's algorithm, nine draws per candidate.)
+//! - `bare, 2D white noise`: the lazy 2D candidate written as tightly as plainly
+//!   possible (local slices; no rule, forcing, tier or counter code), drawing the same
+//!   deviates from `granular::rng` in the same order (the pair eight candidates ahead
+//!   and prefetched, the exponential wait, the four Gaussians of the two kicks, the
+//!   32-bit acceptance uniform, the impact sine on acceptance), with the same bound and
+//!   the same maintenance passes every N/2 collisions.
+//! - `bare, 1D free cooling`: the same for the 1D free-cooling loop with its speed
+//!   tiers (`engine::Tiers`, used as the engine uses them, and the single bound while
+//!   they do not pay), its Gamma shares for untimed candidates, and its maintenance
+//!   with renormalisation.
+//! - `words alone`: the 2D candidate's deviates (the impact sine every sixth
+//!   candidate), with no memory, no kicks and no test.
 //!
-//! Run: `cargo bench --bench ceiling` (about 1½ minutes): three rounds of the three
-//! loops at N = 10⁵, α = 0.5, one thread, in an order rotated by round, with seeds
-//! changed by round, and the reference before and after each round. Printed:
-//! medians and ranges of the ratios to the reference, of the times per candidate, and
-//! of the ratios between the loops within a round. It measures no result of the
-//! crate; benches/README.md says what was concluded.
+//! Each bare loop starts from the engine's checkpoint after the preparation of
+//! `benches/ratio.rs` and runs its timed chunks; the bench then asserts that it ends
+//! in the engine's state bit for bit (velocities, clocks, pending pairs, bound,
+//! candidates, the stream's word position, tiers), so both time the same arithmetic
+//! on the same trajectory. (The `Minimal` loop of `benches/collisions.rs` is another
+//! thing: the reference's algorithm, nine draws per candidate.)
+//!
+//! Run: `cargo bench --bench ceiling` (about 1½ minutes): three rounds at N = 10⁵,
+//! α = 0.5, one thread, seeds 1–3, the engine or the bare loop first in alternate
+//! rounds, the reference before and after each round. Printed: medians and ranges of
+//! the ratios to the reference, of the times per candidate, and of the ratios
+//! between loops within a round. It measures no result of the crate;
+//! benches/README.md says what was concluded.
 
 use granular::collision::Constant;
-use granular::engine::{huge_page_vec, mean_velocity, prefetch, Engine, EngineConfig, LOOKAHEAD, RESCALE_BAND};
-use granular::forcing::WhiteNoise;
+use granular::engine::{huge_page_vec, mean_velocity, prefetch, Checkpoint, Engine, EngineConfig, Tiers, LOOKAHEAD, RESCALE_BAND};
+use granular::forcing::{FreeCooling, WhiteNoise};
 use granular::geometry::{Dim, Geometry, ImpactSampler};
 use granular::rng::{self, replica_stream, Stream};
 use std::hint::black_box;
@@ -36,10 +43,71 @@ use support::median_and_range;
 
 const N: usize = 100_000;
 const ALPHA: f64 = 0.5;
-/// Collisions per measure after as many of preparation: 40 per particle.
-const COLLISIONS: u64 = 20 * N as u64;
+const CHUNK: u64 = (N / 2) as u64;
+/// Chunks of N/2 collisions before and in a measure, as `benches/ratio.rs` at N = 10⁵.
+const PREPARATION_CHUNKS: u64 = 4;
+const TIMED_CHUNKS: u64 = 80;
 
-/// The bare loop's state: what the engine's 2D white-noise loop keeps, and no more.
+/// Σ|v − c|² and max|v − c|² in `engine::spread_about`'s order (the sum particle by
+/// particle and component by component, the maximum in four lanes).
+fn spread_and_max<const D: usize>(velocity: &[[f64; D]], centre: &[f64; D]) -> (f64, f64) {
+    let mut spread = 0.0;
+    let mut lanes = [0.0f64; 4];
+    let mut one = |v: &[f64; D]| {
+        let mut d2 = 0.0;
+        for k in 0..D {
+            let x = (v[k] - centre[k]) * (v[k] - centre[k]);
+            d2 += x;
+            spread += x;
+        }
+        d2
+    };
+    let mut chunks = velocity.chunks_exact(4);
+    for chunk in &mut chunks {
+        for (lane, v) in lanes.iter_mut().zip(chunk) {
+            *lane = lane.max(one(v));
+        }
+    }
+    for (lane, v) in lanes.iter_mut().zip(chunks.remainder()) {
+        *lane = lane.max(one(v));
+    }
+    (spread, lanes.into_iter().fold(0.0, f64::max))
+}
+
+/// `Engine::maintain` on bare velocities: the shift to the centre of mass, the spread
+/// and maximum about the shifted mean, and for a scale-free gas out of [1/4, 4] the
+/// division by √T and the spread about the new mean (`refresh_sums`). Returns the
+/// bound 2·max|v − V|.
+fn maintain<const D: usize>(velocity: &mut [[f64; D]], scale_free: bool) -> f64 {
+    let mean = mean_velocity(velocity);
+    let mut shifted = [0.0; D];
+    for v in velocity.iter_mut() {
+        for k in 0..D {
+            v[k] -= mean[k];
+            shifted[k] += v[k];
+        }
+    }
+    let (mut spread, mut max2) = spread_and_max(velocity, &shifted.map(|s| s / N as f64));
+    let t = spread / (N * D) as f64;
+    if scale_free && !(1.0 / RESCALE_BAND..=RESCALE_BAND).contains(&t) {
+        let factor = t.sqrt();
+        for v in velocity.iter_mut() {
+            for x in v.iter_mut() {
+                *x /= factor;
+            }
+        }
+        (spread, max2) = spread_and_max(velocity, &mean_velocity(velocity));
+    }
+    assert!(spread.is_finite());
+    (2.0 * max2.sqrt()).max(f64::MIN_POSITIVE)
+}
+
+/// A checkpoint's velocities as vectors.
+fn velocities<const D: usize>(c: &Checkpoint) -> Vec<[f64; D]> {
+    huge_page_vec(c.velocity.chunks_exact(D).map(|v| std::array::from_fn(|k| v[k])))
+}
+
+/// The bare 2D white-noise loop's state, taken from an engine's checkpoint.
 struct Bare {
     velocity: Vec<[f64; 2]>,
     clock: Vec<f64>,
@@ -51,60 +119,36 @@ struct Bare {
 }
 
 impl Bare {
-    fn new(temperature: f64, seed: u64) -> Self {
-        let mut rng = replica_stream(seed, 0);
-        let sd = temperature.sqrt();
-        let velocity = huge_page_vec((0..N).map(|_| [sd * rng::normal(&mut rng), sd * rng::normal(&mut rng)]));
-        let clock = huge_page_vec(std::iter::repeat_n(0.0, N));
-        let mut pending = [(0, 1); LOOKAHEAD];
-        for p in pending.iter_mut() {
-            let (a, b) = rng::distinct_pair(&mut rng, N as u32);
-            *p = (a as u32, b as u32);
+    fn from(c: &Checkpoint) -> Self {
+        Bare {
+            velocity: velocities(c),
+            clock: huge_page_vec(c.clock.iter().copied()),
+            pending: c.pending.clone().try_into().unwrap(),
+            time: c.time,
+            bound: c.g_max,
+            candidates: c.counters.candidates,
+            rng: c.rng.clone(),
         }
-        let mut bare = Bare { velocity, clock, pending, time: 0.0, bound: 0.0, candidates: 0, rng };
-        bare.maintain();
-        bare
     }
 
-    /// The centre of mass to rest and the bound to 2·max|v − V| (stored velocities), in
-    /// `Engine::maintain`'s three passes: the mean, the shift with the mean of the
-    /// shifted velocities, then the spread (the temperature the engine checks against
-    /// its band) with the maximum in four lanes.
-    fn maintain(&mut self) {
-        let mean = mean_velocity(&self.velocity);
-        let mut shifted = [0.0; 2];
-        for v in self.velocity.iter_mut() {
-            for k in 0..2 {
-                v[k] -= mean[k];
-                shifted[k] += v[k];
-            }
-        }
-        let centre = shifted.map(|s| s / N as f64);
-        let (mut spread, mut max2) = (0.0, [0.0f64; 4]);
-        for (k, v) in self.velocity.iter().enumerate() {
-            let (x, y) = ((v[0] - centre[0]) * (v[0] - centre[0]), (v[1] - centre[1]) * (v[1] - centre[1]));
-            spread += x;
-            spread += y;
-            max2[k % 4] = max2[k % 4].max(x + y);
-        }
-        assert!(spread.is_finite());
-        self.bound = 2.0 * max2.into_iter().fold(0.0, f64::max).sqrt();
+    /// Whether this is the state of the engine's checkpoint `c`, bit for bit.
+    fn same_as(&self, c: &Checkpoint) -> bool {
+        let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        bits(self.velocity.as_flattened()) == bits(&c.velocity)
+            && bits(&self.clock) == bits(&c.clock)
+            && self.pending.as_slice() == c.pending.as_slice()
+            && self.time.to_bits() == c.time.to_bits()
+            && self.bound.to_bits() == c.g_max.to_bits()
+            && self.candidates == c.counters.candidates
+            && self.rng.get_word_pos() == c.rng.get_word_pos()
     }
 
-    /// `collisions` accepted collisions, maintaining every N/2; returns the mean stored
-    /// temperature after the maintenances if `watch` (an untimed run: it costs a pass).
-    fn run(&mut self, collisions: u64, strength: f64, watch: bool) -> f64 {
+    fn run(&mut self, chunks: u64, strength: f64) {
         let rate_per_gmax = 0.5 * N as f64 * <Dim<2> as Geometry>::BETA;
-        let chunk = (N / 2) as u64;
-        let mut sum = 0.0;
-        for _ in 0..collisions / chunk {
-            self.run_chunk(chunk, strength, rate_per_gmax);
-            self.maintain();
-            if watch {
-                sum += self.temperature();
-            }
+        for _ in 0..chunks {
+            self.run_chunk(CHUNK, strength, rate_per_gmax);
+            self.bound = maintain(&mut self.velocity, false);
         }
-        sum / (collisions / chunk) as f64
     }
 
     fn run_chunk(&mut self, target: u64, strength: f64, rate_per_gmax: f64) {
@@ -139,7 +183,7 @@ impl Bare {
                 continue;
             }
             let g_norm = g2.sqrt();
-            if g_norm > bound {
+            if g2 > bound * bound {
                 bound = 1.1 * g_norm;
                 mean_wait = 1.0 / (rate_per_gmax * bound);
             }
@@ -156,11 +200,133 @@ impl Bare {
         }
         (self.time, self.bound, self.candidates) = (t, bound, candidates);
     }
+}
 
-    /// Temperature of the stored velocities (stale by their lazy kicks: a check that
-    /// the loop runs the engine's physics, not a measurement).
-    fn temperature(&self) -> f64 {
-        self.velocity.iter().map(|v| v[0] * v[0] + v[1] * v[1]).sum::<f64>() / (2 * N) as f64
+/// The bare 1D free-cooling loop's state, taken from an engine's checkpoint: its
+/// speed tiers (`engine::Tiers`, used as the engine uses them; the single bound while
+/// they do not pay), its Gamma shares for untimed candidates, its maintenance with
+/// renormalisation. Time is kept in stored units (the engine's is physical; the
+/// draws are the same).
+struct BareCooling {
+    velocity: Vec<[f64; 1]>,
+    pending: [(u32, u32); LOOKAHEAD],
+    tiers: Option<Tiers>,
+    bound: f64,
+    time: f64,
+    candidates: u64,
+    rng: Stream,
+}
+
+impl BareCooling {
+    fn from(c: &Checkpoint) -> Self {
+        let velocity = velocities(c);
+        let tiers = c.tiers.clone().map(|t| t.restore(&velocity, 0.5 * c.g_max).expect("the engine's tiers"));
+        BareCooling { velocity, pending: c.pending.clone().try_into().unwrap(), tiers, bound: c.g_max, time: 0.0, candidates: c.counters.candidates, rng: c.rng.clone() }
+    }
+
+    /// Whether this is the state of the engine's checkpoint `c`, bit for bit (but for
+    /// the time, which the engine keeps in physical units).
+    fn same_as(&self, c: &Checkpoint) -> bool {
+        let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        bits(self.velocity.as_flattened()) == bits(&c.velocity)
+            && self.pending.as_slice() == c.pending.as_slice()
+            && self.bound.to_bits() == c.g_max.to_bits()
+            && self.candidates == c.counters.candidates
+            && self.rng.get_word_pos() == c.rng.get_word_pos()
+            && self.tiers.as_ref().map(Tiers::saved) == c.tiers
+    }
+
+    fn run(&mut self, chunks: u64) {
+        for _ in 0..chunks {
+            self.run_chunk(CHUNK);
+            self.bound = maintain(&mut self.velocity, true);
+            self.tiers = Tiers::build(&self.velocity, 0.5 * self.bound, self.tiers.take());
+        }
+    }
+
+    fn run_chunk(&mut self, target: u64) {
+        let rate_per_gmax = 0.5 * N as f64 * <Dim<1> as Geometry>::BETA;
+        let (velocity, pending, rng, tiers) = (&mut self.velocity[..], &mut self.pending, &mut self.rng, &mut self.tiers);
+        let (mut t, mut bound, mut candidates) = (self.time, self.bound, self.candidates);
+        let mut rates = tiers.as_ref().map(|tiers| tiers.rates(0.5 * bound, N));
+        let mut mean_wait = 1.0 / (rate_per_gmax * rates.map_or(bound, |r| r.effective));
+        let half = 0.5 * (1.0 + ALPHA);
+        let (mut collisions, mut untimed) = (0, 0u64);
+        while collisions < target {
+            let slot = &mut pending[candidates as usize % LOOKAHEAD];
+            let (mut i, mut j) = (slot.0 as usize, slot.1 as usize);
+            let (a, b) = rng::distinct_pair(rng, N as u32);
+            *slot = (a as u32, b as u32);
+            prefetch(&velocity[a]);
+            prefetch(&velocity[b]);
+            candidates += 1;
+            untimed += 1;
+            let (threshold, fast_before) = match (tiers.as_ref(), rates.as_ref()) {
+                (Some(tiers), Some(rates)) => {
+                    let u2 = tiers.threshold2;
+                    let w = rng::uniform32(rng);
+                    if w < rates.p_fast {
+                        let s = rng::index(rng, tiers.slots) as usize;
+                        if s >= tiers.fast.len() {
+                            continue;
+                        }
+                        let f = tiers.fast[s] as usize;
+                        j = if i == f { j } else { i };
+                        i = f;
+                        let partner_fast = velocity[j][0] * velocity[j][0] > u2;
+                        let double = if partner_fast { 2.0 } else { 1.0 };
+                        (w * rates.scale_fast * double, (true, partner_fast))
+                    } else {
+                        let any_fast = (velocity[i][0] * velocity[i][0] > u2) | (velocity[j][0] * velocity[j][0] > u2);
+                        (if any_fast { f64::INFINITY } else { (w - rates.p_fast) * rates.scale_slow }, (false, false))
+                    }
+                }
+                _ => (rng::uniform32(rng) * bound, (false, false)),
+            };
+            let g = velocity[i][0] - velocity[j][0];
+            if threshold * threshold >= g * g {
+                continue;
+            }
+            if rates.is_none() && g * g > bound * bound {
+                // Rounding only (the single bound covers every stored pair): raised
+                // as the engine does.
+                t += rng::gamma(rng, untimed as f64) * mean_wait;
+                untimed = 0;
+                bound = 1.1 * g.abs();
+                mean_wait = 1.0 / (rate_per_gmax * bound);
+            }
+            let impulse = half * g;
+            velocity[i][0] -= impulse;
+            velocity[j][0] += impulse;
+            collisions += 1;
+            let (speed2_i, speed2_j) = (velocity[i][0] * velocity[i][0], velocity[j][0] * velocity[j][0]);
+            let mut rates_changed = false;
+            if let Some(tiers) = tiers.as_mut() {
+                if (speed2_i > tiers.threshold2) != fast_before.0 {
+                    rates_changed |= tiers.update(i, speed2_i);
+                }
+                if (speed2_j > tiers.threshold2) != fast_before.1 {
+                    rates_changed |= tiers.update(j, speed2_j);
+                }
+            }
+            let fastest = speed2_i.max(speed2_j);
+            let raise = 4.0 * fastest > bound * bound;
+            if raise || rates_changed {
+                if raise {
+                    bound = 2.0 * fastest.sqrt();
+                }
+                if untimed > 0 {
+                    t += rng::gamma(rng, untimed as f64) * mean_wait;
+                    untimed = 0;
+                }
+                rates = tiers.as_ref().map(|tiers| tiers.rates(0.5 * bound, N));
+                mean_wait = 1.0 / (rate_per_gmax * rates.map_or(bound, |r| r.effective));
+            }
+        }
+        if untimed > 0 {
+            t += rng::gamma(rng, untimed as f64) * mean_wait;
+        }
+        (self.time, self.bound, self.candidates) = (t, bound, candidates);
     }
 }
 
@@ -185,80 +351,103 @@ fn words(candidates: u64, seed: u64) -> f64 {
     elapsed / candidates as f64
 }
 
-/// (collisions/s, candidates per collision, mean stored temperature of the untimed
-/// preparation) of the engine's 2D white-noise loop: the loop `benches/ratio.rs`
-/// measures (here 40 chunks of N/2 collisions after 40 of preparation).
-fn engine(t_st: f64, seed: u64) -> (f64, f64, f64) {
-    let config = EngineConfig { particles: N, density: 1.0, initial_temperature: t_st, rescale_band: RESCALE_BAND, initial_spin_variance: 0.0 };
-    let mut e = Engine::<_, _, 2>::new(Constant { alpha: ALPHA }, WhiteNoise::translational(1.0), config, replica_stream(seed, 0));
-    let chunk = (N / 2) as u64;
-    let run = |chunks: u64, e: &mut Engine<_, _, 2>, watch: bool| {
-        let mut sum = 0.0;
-        for _ in 0..chunks {
-            let target = e.counters().collisions + chunk;
-            e.run_collisions(target).unwrap();
-            e.maintain();
-            if watch {
-                sum += e.temperature();
-            }
-        }
-        sum / chunks as f64
-    };
-    let temperature = run(COLLISIONS / chunk, &mut e, true);
-    let before = e.counters();
-    let start = Instant::now();
-    run(COLLISIONS / chunk, &mut e, false);
-    let elapsed = start.elapsed().as_secs_f64();
-    let after = e.counters();
-    let collisions = (after.collisions - before.collisions) as f64;
-    (collisions / elapsed, (after.candidates - before.candidates) as f64 / collisions, temperature)
+/// `chunks` chunks of N/2 collisions and a maintenance each, as `benches/ratio.rs`.
+fn run_engine<F: granular::forcing::Forcing, const D: usize>(e: &mut Engine<Constant, F, D>, chunks: u64)
+where
+    Dim<D>: Geometry + ImpactSampler<D>,
+{
+    for _ in 0..chunks {
+        let target = e.counters().collisions + CHUNK;
+        e.run_collisions(target).unwrap();
+        e.maintain();
+    }
 }
 
-/// One round's measures: (collisions/s, ns per candidate) of the engine and of the
-/// bare loop, and the words alone as a collision rate (at the bare loop's
-/// candidates per collision) and in ns per candidate.
+/// A measure of one loop: collisions per second, nanoseconds per candidate and
+/// candidates per collision.
+#[derive(Clone, Copy)]
+struct Measure {
+    rate: f64,
+    ns: f64,
+    per_collision: f64,
+}
+
+fn measure(candidates: u64, elapsed: f64) -> Measure {
+    let collisions = (TIMED_CHUNKS * CHUNK) as f64;
+    Measure { rate: collisions / elapsed, ns: 1e9 * elapsed / candidates as f64, per_collision: candidates as f64 / collisions }
+}
+
+/// Seconds `f` takes.
+fn timed(f: impl FnOnce()) -> f64 {
+    let start = Instant::now();
+    f();
+    start.elapsed().as_secs_f64()
+}
+
+/// Seconds taken by `engine` and by `bare`, run in the order `bare_first` says.
+fn timed_pair(bare_first: bool, engine: impl FnOnce(), bare: impl FnOnce()) -> (f64, f64) {
+    if bare_first {
+        let b = timed(bare);
+        (timed(engine), b)
+    } else {
+        let e = timed(engine);
+        (e, timed(bare))
+    }
+}
+
+/// The engine and the bare loop from the same prepared state, in the order `bare_first`
+/// says; both must end in the same state, bit for bit.
+fn white_noise(t_st: f64, seed: u64, bare_first: bool) -> (Measure, Measure) {
+    let config = EngineConfig { particles: N, density: 1.0, initial_temperature: t_st, rescale_band: RESCALE_BAND, initial_spin_variance: 0.0 };
+    let mut e = Engine::<_, _, 2>::new(Constant { alpha: ALPHA }, WhiteNoise::translational(1.0), config, replica_stream(seed, 0));
+    run_engine(&mut e, PREPARATION_CHUNKS);
+    let start_state = e.checkpoint();
+    let mut bare = Bare::from(&start_state);
+    let (engine_seconds, bare_seconds) = timed_pair(bare_first, || run_engine(&mut e, TIMED_CHUNKS), || bare.run(TIMED_CHUNKS, 1.0));
+    let end_state = e.checkpoint();
+    assert!(bare.same_as(&end_state), "the bare 2D loop left the engine's trajectory");
+    let candidates = end_state.counters.candidates - start_state.counters.candidates;
+    (measure(candidates, engine_seconds), measure(candidates, bare_seconds))
+}
+
+/// The same for 1D free cooling from T = 1.
+fn cooling(seed: u64, bare_first: bool) -> (Measure, Measure) {
+    let config = EngineConfig { particles: N, density: 1.0, initial_temperature: 1.0, rescale_band: RESCALE_BAND, initial_spin_variance: 0.0 };
+    let mut e = Engine::<_, _, 1>::new(Constant { alpha: ALPHA }, FreeCooling, config, replica_stream(seed, 0));
+    run_engine(&mut e, PREPARATION_CHUNKS);
+    let start_state = e.checkpoint();
+    let mut bare = BareCooling::from(&start_state);
+    let (engine_seconds, bare_seconds) = timed_pair(bare_first, || run_engine(&mut e, TIMED_CHUNKS), || bare.run(TIMED_CHUNKS));
+    let end_state = e.checkpoint();
+    assert!(bare.same_as(&end_state), "the bare 1D loop left the engine's trajectory");
+    let candidates = end_state.counters.candidates - start_state.counters.candidates;
+    (measure(candidates, engine_seconds), measure(candidates, bare_seconds))
+}
+
+/// One round's measures.
 struct Round {
-    engine: (f64, f64),
-    bare: (f64, f64),
-    words_rate: f64,
-    words_ns: f64,
+    engine: Measure,
+    bare: Measure,
+    /// Seconds per candidate of the words alone.
+    words: f64,
+    engine_cooling: Measure,
+    bare_cooling: Measure,
 }
 
 fn round(t_st: f64, round: usize) -> Round {
-    let seed = round as u64;
-    let mut engine_result = None;
-    let mut bare_result = None;
-    let mut word_seconds = None;
-    // The three loops in a rotated order, so that a drift of the VM within the round
-    // does not always fall on the same one.
-    for step in 0..3 {
-        match (step + round) % 3 {
-            0 => {
-                let (rate, per_collision, temperature) = engine(t_st, 1 + seed);
-                println!("  engine (seed {}): {:.3}·10⁶/s, {per_collision:.2} candidates per collision, {:.1} ns each, mean stored T {temperature:.4}", 1 + seed, rate / 1e6, 1e9 / (rate * per_collision));
-                engine_result = Some((rate, 1e9 / (rate * per_collision)));
-            }
-            1 => {
-                let mut bare = Bare::new(t_st, 7 + seed);
-                let temperature = bare.run(COLLISIONS, 1.0, true);
-                let (c0, start) = (bare.candidates, Instant::now());
-                bare.run(COLLISIONS, 1.0, false);
-                let elapsed = start.elapsed().as_secs_f64();
-                let per_collision = (bare.candidates - c0) as f64 / COLLISIONS as f64;
-                let ns = 1e9 * elapsed / (bare.candidates - c0) as f64;
-                println!("  bare (seed {}): {:.3}·10⁶/s, {per_collision:.2} candidates per collision, {ns:.1} ns each, mean stored T {temperature:.4}", 7 + seed, COLLISIONS as f64 / elapsed / 1e6);
-                bare_result = Some((COLLISIONS as f64 / elapsed, ns, per_collision));
-            }
-            _ => {
-                let seconds = words(COLLISIONS * 6, 9 + seed);
-                println!("  words alone: {:.1} ns per candidate", 1e9 * seconds);
-                word_seconds = Some(seconds);
-            }
-        }
-    }
-    let (bare_rate, bare_ns, bare_per_collision) = bare_result.unwrap();
-    let words_seconds = word_seconds.unwrap();
-    Round { engine: engine_result.unwrap(), bare: (bare_rate, bare_ns), words_rate: 1.0 / (words_seconds * bare_per_collision), words_ns: 1e9 * words_seconds }
+    let seed = 1 + round as u64;
+    // Which of the engine and the bare loop goes first alternates by round.
+    let bare_first = round % 2 == 1;
+    let (engine, bare) = white_noise(t_st, seed, bare_first);
+    let show = |name: &str, m: &Measure| println!("  {name} (seed {seed}): {:.3}·10⁶/s, {:.2} candidates per collision, {:.1} ns each", m.rate / 1e6, m.per_collision, m.ns);
+    show("engine, 2D white noise", &engine);
+    show("bare, 2D white noise, the same trajectory", &bare);
+    let words = words(6 * TIMED_CHUNKS * CHUNK, seed);
+    println!("  words alone: {:.1} ns per candidate", 1e9 * words);
+    let (engine_cooling, bare_cooling) = cooling(seed, !bare_first);
+    show("engine, 1D free cooling", &engine_cooling);
+    show("bare, 1D free cooling, the same trajectory", &bare_cooling);
+    Round { engine, bare, words, engine_cooling, bare_cooling }
 }
 
 fn main() {
@@ -286,12 +475,18 @@ fn main() {
         let (m, lo, hi) = median_and_range(values);
         println!("{name}: {m:.2}{unit} (rounds {lo:.2}–{hi:.2})");
     };
-    show("engine, 2D white noise, N = 10⁵, against the reference", rounds.iter().map(|(r, m)| m.engine.0 / r).collect(), "×");
-    show("bare loop, the same draws, against the reference", rounds.iter().map(|(r, m)| m.bare.0 / r).collect(), "×");
-    show("words alone, at the bare loop's candidates per collision, against the reference", rounds.iter().map(|(r, m)| m.words_rate / r).collect(), "×");
-    show("ns per candidate: engine", rounds.iter().map(|(_, m)| m.engine.1).collect(), " ns");
-    show("ns per candidate: bare loop", rounds.iter().map(|(_, m)| m.bare.1).collect(), " ns");
-    show("ns per candidate: words alone", rounds.iter().map(|(_, m)| m.words_ns).collect(), " ns");
-    show("bare loop's time per candidate over the engine's, within a round", rounds.iter().map(|(_, m)| m.bare.1 / m.engine.1).collect(), "");
-    show("words' time per candidate over the bare loop's, within a round", rounds.iter().map(|(_, m)| m.words_ns / m.bare.1).collect(), "");
+    println!("both bare loops ended in the engine's state, bit for bit, in every round");
+    show("2D white noise, N = 10⁵, engine against the reference", rounds.iter().map(|(r, m)| m.engine.rate / r).collect(), "×");
+    show("2D white noise, bare loop against the reference", rounds.iter().map(|(r, m)| m.bare.rate / r).collect(), "×");
+    show("words alone, at the loops' candidates per collision, against the reference", rounds.iter().map(|(r, m)| 1.0 / (m.words * m.engine.per_collision * r)).collect(), "×");
+    show("ns per candidate, engine", rounds.iter().map(|(_, m)| m.engine.ns).collect(), " ns");
+    show("ns per candidate, bare loop", rounds.iter().map(|(_, m)| m.bare.ns).collect(), " ns");
+    show("ns per candidate, words alone", rounds.iter().map(|(_, m)| 1e9 * m.words).collect(), " ns");
+    show("bare loop's time over the engine's, within a round", rounds.iter().map(|(_, m)| m.bare.ns / m.engine.ns).collect(), "");
+    show("words' time per candidate over the bare loop's, within a round", rounds.iter().map(|(_, m)| 1e9 * m.words / m.bare.ns).collect(), "");
+    show("1D free cooling, N = 10⁵, engine against the reference's 2D rate", rounds.iter().map(|(r, m)| m.engine_cooling.rate / r).collect(), "×");
+    show("1D free cooling, bare loop against the reference's 2D rate", rounds.iter().map(|(r, m)| m.bare_cooling.rate / r).collect(), "×");
+    show("ns per candidate, 1D free cooling, engine", rounds.iter().map(|(_, m)| m.engine_cooling.ns).collect(), " ns");
+    show("ns per candidate, 1D free cooling, bare loop", rounds.iter().map(|(_, m)| m.bare_cooling.ns).collect(), " ns");
+    show("bare loop's time over the engine's, 1D free cooling, within a round", rounds.iter().map(|(_, m)| m.bare_cooling.ns / m.engine_cooling.ns).collect(), "");
 }
