@@ -15,6 +15,9 @@
 //!   with renormalisation.
 //! - `words alone`: the 2D candidate's deviates (the impact sine every sixth
 //!   candidate), with no memory, no kicks and no test.
+//! - the 2D white-noise engine and bare loop again at N = 10⁴ and 10⁷ (800 and 2
+//!   timed chunks, as `benches/ratio.rs`), for the cost per collision at 10⁷ against
+//!   10⁴ (#13's flat-cost target).
 //!
 //! Each bare loop starts from the engine's checkpoint after the preparation of
 //! `benches/ratio.rs` and runs its timed chunks; the bench then asserts that it ends
@@ -23,11 +26,11 @@
 //! on the same trajectory. (The `Minimal` loop of `benches/collisions.rs` is another
 //! thing: the reference's algorithm, nine draws per candidate.)
 //!
-//! Run: `cargo bench --bench ceiling` (about 1½ minutes): three rounds at N = 10⁵,
-//! α = 0.5, one thread, seeds 1–3, the engine or the bare loop first in alternate
-//! rounds, the reference before and after each round. Printed: medians and ranges of
-//! the ratios to the reference, of the times per candidate, and of the ratios
-//! between loops within a round. It measures no result of the crate;
+//! Run: `cargo bench --bench ceiling` (about 3 minutes): three rounds at N = 10⁵
+//! (and 10⁴, 10⁷), α = 0.5, one thread, seeds 1–3, the engine or the bare loop first
+//! in alternate rounds, the reference before and after each round. Printed: medians
+//! and ranges of the ratios to the reference, of the times per candidate, and of the
+//! ratios between loops within a round. It measures no result of the crate;
 //! benches/README.md says what was concluded.
 
 use granular::collision::Constant;
@@ -87,8 +90,9 @@ fn maintain<const D: usize>(velocity: &mut [[f64; D]], scale_free: bool) -> f64 
             shifted[k] += v[k];
         }
     }
-    let (mut spread, mut max2) = spread_and_max(velocity, &shifted.map(|s| s / N as f64));
-    let t = spread / (N * D) as f64;
+    let n = velocity.len();
+    let (mut spread, mut max2) = spread_and_max(velocity, &shifted.map(|s| s / n as f64));
+    let t = spread / (n * D) as f64;
     if scale_free && !(1.0 / RESCALE_BAND..=RESCALE_BAND).contains(&t) {
         let factor = t.sqrt();
         for v in velocity.iter_mut() {
@@ -144,15 +148,17 @@ impl Bare {
     }
 
     fn run(&mut self, chunks: u64, strength: f64) {
-        let rate_per_gmax = 0.5 * N as f64 * <Dim<2> as Geometry>::BETA;
+        let n = self.velocity.len();
+        let rate_per_gmax = 0.5 * n as f64 * <Dim<2> as Geometry>::BETA;
         for _ in 0..chunks {
-            self.run_chunk(CHUNK, strength, rate_per_gmax);
+            self.run_chunk((n / 2) as u64, strength, rate_per_gmax);
             self.bound = maintain(&mut self.velocity, false);
         }
     }
 
     fn run_chunk(&mut self, target: u64, strength: f64, rate_per_gmax: f64) {
         let (velocity, clock, pending, rng) = (&mut self.velocity[..], &mut self.clock[..], &mut self.pending, &mut self.rng);
+        let n = velocity.len() as u32;
         let (mut t, mut bound, mut candidates) = (self.time, self.bound, self.candidates);
         let mut mean_wait = 1.0 / (rate_per_gmax * bound);
         let two_d = 2.0 * strength;
@@ -161,7 +167,7 @@ impl Bare {
         while collisions < target {
             let slot = &mut pending[candidates as usize % LOOKAHEAD];
             let (i, j) = (slot.0 as usize, slot.1 as usize);
-            let (a, b) = rng::distinct_pair(rng, N as u32);
+            let (a, b) = rng::distinct_pair(rng, n);
             *slot = (a as u32, b as u32);
             prefetch(&velocity[a]);
             prefetch(&velocity[b]);
@@ -356,8 +362,9 @@ fn run_engine<F: granular::forcing::Forcing, const D: usize>(e: &mut Engine<Cons
 where
     Dim<D>: Geometry + ImpactSampler<D>,
 {
+    let chunk = (e.particle_count() / 2) as u64;
     for _ in 0..chunks {
-        let target = e.counters().collisions + CHUNK;
+        let target = e.counters().collisions + chunk;
         e.run_collisions(target).unwrap();
         e.maintain();
     }
@@ -372,8 +379,8 @@ struct Measure {
     per_collision: f64,
 }
 
-fn measure(candidates: u64, elapsed: f64) -> Measure {
-    let collisions = (TIMED_CHUNKS * CHUNK) as f64;
+fn measure(candidates: u64, collisions: u64, elapsed: f64) -> Measure {
+    let collisions = collisions as f64;
     Measure { rate: collisions / elapsed, ns: 1e9 * elapsed / candidates as f64, per_collision: candidates as f64 / collisions }
 }
 
@@ -397,17 +404,19 @@ fn timed_pair(bare_first: bool, engine: impl FnOnce(), bare: impl FnOnce()) -> (
 
 /// The engine and the bare loop from the same prepared state, in the order `bare_first`
 /// says; both must end in the same state, bit for bit.
-fn white_noise(t_st: f64, seed: u64, bare_first: bool) -> (Measure, Measure) {
-    let config = EngineConfig { particles: N, density: 1.0, initial_temperature: t_st, rescale_band: RESCALE_BAND, initial_spin_variance: 0.0 };
+/// At N = `n`, `timed` chunks after `benches/ratio.rs`'s four of preparation.
+fn white_noise(t_st: f64, seed: u64, bare_first: bool, n: usize, timed: u64) -> (Measure, Measure) {
+    let config = EngineConfig { particles: n, density: 1.0, initial_temperature: t_st, rescale_band: RESCALE_BAND, initial_spin_variance: 0.0 };
     let mut e = Engine::<_, _, 2>::new(Constant { alpha: ALPHA }, WhiteNoise::translational(1.0), config, replica_stream(seed, 0));
     run_engine(&mut e, PREPARATION_CHUNKS);
     let start_state = e.checkpoint();
     let mut bare = Bare::from(&start_state);
-    let (engine_seconds, bare_seconds) = timed_pair(bare_first, || run_engine(&mut e, TIMED_CHUNKS), || bare.run(TIMED_CHUNKS, 1.0));
+    let (engine_seconds, bare_seconds) = timed_pair(bare_first, || run_engine(&mut e, timed), || bare.run(timed, 1.0));
     let end_state = e.checkpoint();
-    assert!(bare.same_as(&end_state), "the bare 2D loop left the engine's trajectory");
+    assert!(bare.same_as(&end_state), "the bare 2D loop left the engine's trajectory at N = {n}");
     let candidates = end_state.counters.candidates - start_state.counters.candidates;
-    (measure(candidates, engine_seconds), measure(candidates, bare_seconds))
+    let collisions = end_state.counters.collisions - start_state.counters.collisions;
+    (measure(candidates, collisions, engine_seconds), measure(candidates, collisions, bare_seconds))
 }
 
 /// The same for 1D free cooling from T = 1.
@@ -421,7 +430,8 @@ fn cooling(seed: u64, bare_first: bool) -> (Measure, Measure) {
     let end_state = e.checkpoint();
     assert!(bare.same_as(&end_state), "the bare 1D loop left the engine's trajectory");
     let candidates = end_state.counters.candidates - start_state.counters.candidates;
-    (measure(candidates, engine_seconds), measure(candidates, bare_seconds))
+    let collisions = end_state.counters.collisions - start_state.counters.collisions;
+    (measure(candidates, collisions, engine_seconds), measure(candidates, collisions, bare_seconds))
 }
 
 /// One round's measures.
@@ -432,13 +442,16 @@ struct Round {
     words: f64,
     engine_cooling: Measure,
     bare_cooling: Measure,
+    /// The 2D white-noise loops at N = 10⁴ and 10⁷ (engine, bare).
+    small: (Measure, Measure),
+    large: (Measure, Measure),
 }
 
 fn round(t_st: f64, round: usize) -> Round {
     let seed = 1 + round as u64;
     // Which of the engine and the bare loop goes first alternates by round.
     let bare_first = round % 2 == 1;
-    let (engine, bare) = white_noise(t_st, seed, bare_first);
+    let (engine, bare) = white_noise(t_st, seed, bare_first, N, TIMED_CHUNKS);
     let show = |name: &str, m: &Measure| println!("  {name} (seed {seed}): {:.3}·10⁶/s, {:.2} candidates per collision, {:.1} ns each", m.rate / 1e6, m.per_collision, m.ns);
     show("engine, 2D white noise", &engine);
     show("bare, 2D white noise, the same trajectory", &bare);
@@ -447,7 +460,14 @@ fn round(t_st: f64, round: usize) -> Round {
     let (engine_cooling, bare_cooling) = cooling(seed, !bare_first);
     show("engine, 1D free cooling", &engine_cooling);
     show("bare, 1D free cooling, the same trajectory", &bare_cooling);
-    Round { engine, bare, words, engine_cooling, bare_cooling }
+    // The flat-cost measure of `benches/ratio.rs`: 800 chunks at N = 10⁴, 2 at 10⁷.
+    let small = white_noise(t_st, seed, bare_first, 10_000, 800);
+    show("engine, 2D white noise, N = 10⁴", &small.0);
+    show("bare, 2D white noise, N = 10⁴", &small.1);
+    let large = white_noise(t_st, seed, !bare_first, 10_000_000, 2);
+    show("engine, 2D white noise, N = 10⁷", &large.0);
+    show("bare, 2D white noise, N = 10⁷", &large.1);
+    Round { engine, bare, words, engine_cooling, bare_cooling, small, large }
 }
 
 fn main() {
@@ -489,4 +509,10 @@ fn main() {
     show("ns per candidate, 1D free cooling, engine", rounds.iter().map(|(_, m)| m.engine_cooling.ns).collect(), " ns");
     show("ns per candidate, 1D free cooling, bare loop", rounds.iter().map(|(_, m)| m.bare_cooling.ns).collect(), " ns");
     show("bare loop's time over the engine's, 1D free cooling, within a round", rounds.iter().map(|(_, m)| m.bare_cooling.ns / m.engine_cooling.ns).collect(), "");
+    show("cost per collision at N = 10⁷ against N = 10⁴, 2D white noise, engine", rounds.iter().map(|(_, m)| m.small.0.rate / m.large.0.rate).collect(), "×");
+    show("cost per collision at N = 10⁷ against N = 10⁴, 2D white noise, bare loop", rounds.iter().map(|(_, m)| m.small.1.rate / m.large.1.rate).collect(), "×");
+    show("ns per candidate at N = 10⁴, engine", rounds.iter().map(|(_, m)| m.small.0.ns).collect(), " ns");
+    show("ns per candidate at N = 10⁴, bare", rounds.iter().map(|(_, m)| m.small.1.ns).collect(), " ns");
+    show("ns per candidate at N = 10⁷, engine", rounds.iter().map(|(_, m)| m.large.0.ns).collect(), " ns");
+    show("ns per candidate at N = 10⁷, bare", rounds.iter().map(|(_, m)| m.large.1.ns).collect(), " ns");
 }
