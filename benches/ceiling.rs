@@ -404,14 +404,14 @@ fn timed_pair(bare_first: bool, engine: impl FnOnce(), bare: impl FnOnce()) -> (
 
 /// The engine and the bare loop from the same prepared state, in the order `bare_first`
 /// says; both must end in the same state, bit for bit.
-/// At N = `n`, `timed` chunks after `benches/ratio.rs`'s four of preparation.
-fn white_noise(t_st: f64, seed: u64, bare_first: bool, n: usize, timed: u64) -> (Measure, Measure) {
+/// At N = `n`, `chunks` timed chunks after `benches/ratio.rs`'s four of preparation.
+fn white_noise(t_st: f64, seed: u64, bare_first: bool, n: usize, chunks: u64) -> (Measure, Measure) {
     let config = EngineConfig { particles: n, density: 1.0, initial_temperature: t_st, rescale_band: RESCALE_BAND, initial_spin_variance: 0.0 };
     let mut e = Engine::<_, _, 2>::new(Constant { alpha: ALPHA }, WhiteNoise::translational(1.0), config, replica_stream(seed, 0));
     run_engine(&mut e, PREPARATION_CHUNKS);
     let start_state = e.checkpoint();
     let mut bare = Bare::from(&start_state);
-    let (engine_seconds, bare_seconds) = timed_pair(bare_first, || run_engine(&mut e, timed), || bare.run(timed, 1.0));
+    let (engine_seconds, bare_seconds) = timed_pair(bare_first, || run_engine(&mut e, chunks), || bare.run(chunks, 1.0));
     let end_state = e.checkpoint();
     assert!(bare.same_as(&end_state), "the bare 2D loop left the engine's trajectory at N = {n}");
     let candidates = end_state.counters.candidates - start_state.counters.candidates;
@@ -515,4 +515,7 @@ fn main() {
     show("ns per candidate at N = 10⁴, bare", rounds.iter().map(|(_, m)| m.small.1.ns).collect(), " ns");
     show("ns per candidate at N = 10⁷, engine", rounds.iter().map(|(_, m)| m.large.0.ns).collect(), " ns");
     show("ns per candidate at N = 10⁷, bare", rounds.iter().map(|(_, m)| m.large.1.ns).collect(), " ns");
+    show("candidates per collision at N = 10⁷ over N = 10⁴, within a round", rounds.iter().map(|(_, m)| m.large.0.per_collision / m.small.0.per_collision).collect(), "");
+    show("ns per candidate at N = 10⁷ over N = 10⁴, engine, within a round", rounds.iter().map(|(_, m)| m.large.0.ns / m.small.0.ns).collect(), "");
+    show("ns per candidate at N = 10⁷ over N = 10⁴, bare, within a round", rounds.iter().map(|(_, m)| m.large.1.ns / m.small.1.ns).collect(), "");
 }
