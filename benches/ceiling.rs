@@ -46,6 +46,8 @@ use support::median_and_range;
 
 const N: usize = 100_000;
 const ALPHA: f64 = 0.5;
+/// The white noise's D (the engine's unit strength).
+const STRENGTH: f64 = 1.0;
 const CHUNK: u64 = (N / 2) as u64;
 /// Chunks of N/2 collisions before and in a measure, as `benches/ratio.rs` at N = 10⁵.
 const PREPARATION_CHUNKS: u64 = 4;
@@ -122,7 +124,21 @@ struct Bare {
     rng: Stream,
 }
 
-impl Bare {
+/// A bit pattern of floats, for comparing states exactly.
+fn bits(x: &[f64]) -> Vec<u64> {
+    x.iter().map(|v| v.to_bits()).collect()
+}
+
+/// A bare loop that replays the engine's trajectory from one of its checkpoints.
+trait BareLoop {
+    fn from(c: &Checkpoint) -> Self;
+    /// `chunks` chunks of N/2 collisions, each followed by the maintenance.
+    fn run(&mut self, chunks: u64);
+    /// Whether this is the state of the engine's checkpoint `c`, bit for bit.
+    fn same_as(&self, c: &Checkpoint) -> bool;
+}
+
+impl BareLoop for Bare {
     fn from(c: &Checkpoint) -> Self {
         Bare {
             velocity: velocities(c),
@@ -135,9 +151,7 @@ impl Bare {
         }
     }
 
-    /// Whether this is the state of the engine's checkpoint `c`, bit for bit.
     fn same_as(&self, c: &Checkpoint) -> bool {
-        let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
         bits(self.velocity.as_flattened()) == bits(&c.velocity)
             && bits(&self.clock) == bits(&c.clock)
             && self.pending.as_slice() == c.pending.as_slice()
@@ -147,21 +161,23 @@ impl Bare {
             && self.rng.get_word_pos() == c.rng.get_word_pos()
     }
 
-    fn run(&mut self, chunks: u64, strength: f64) {
+    fn run(&mut self, chunks: u64) {
         let n = self.velocity.len();
         let rate_per_gmax = 0.5 * n as f64 * <Dim<2> as Geometry>::BETA;
         for _ in 0..chunks {
-            self.run_chunk((n / 2) as u64, strength, rate_per_gmax);
+            self.run_chunk((n / 2) as u64, rate_per_gmax);
             self.bound = maintain(&mut self.velocity, false);
         }
     }
+}
 
-    fn run_chunk(&mut self, target: u64, strength: f64, rate_per_gmax: f64) {
+impl Bare {
+    fn run_chunk(&mut self, target: u64, rate_per_gmax: f64) {
         let (velocity, clock, pending, rng) = (&mut self.velocity[..], &mut self.clock[..], &mut self.pending, &mut self.rng);
         let n = velocity.len() as u32;
         let (mut t, mut bound, mut candidates) = (self.time, self.bound, self.candidates);
         let mut mean_wait = 1.0 / (rate_per_gmax * bound);
-        let two_d = 2.0 * strength;
+        let two_d = 2.0 * STRENGTH;
         let half = 0.5 * (1.0 + ALPHA);
         let mut collisions = 0;
         while collisions < target {
@@ -223,17 +239,15 @@ struct BareCooling {
     rng: Stream,
 }
 
-impl BareCooling {
+impl BareLoop for BareCooling {
     fn from(c: &Checkpoint) -> Self {
         let velocity = velocities(c);
         let tiers = c.tiers.clone().map(|t| t.restore(&velocity, 0.5 * c.g_max).expect("the engine's tiers"));
         BareCooling { velocity, pending: c.pending.clone().try_into().unwrap(), tiers, bound: c.g_max, time: 0.0, candidates: c.counters.candidates, rng: c.rng.clone() }
     }
 
-    /// Whether this is the state of the engine's checkpoint `c`, bit for bit (but for
-    /// the time, which the engine keeps in physical units).
+    /// (But for the time, which the engine keeps in physical units.)
     fn same_as(&self, c: &Checkpoint) -> bool {
-        let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
         bits(self.velocity.as_flattened()) == bits(&c.velocity)
             && self.pending.as_slice() == c.pending.as_slice()
             && self.bound.to_bits() == c.g_max.to_bits()
@@ -249,6 +263,9 @@ impl BareCooling {
             self.tiers = Tiers::build(&self.velocity, 0.5 * self.bound, self.tiers.take());
         }
     }
+}
+
+impl BareCooling {
 
     fn run_chunk(&mut self, target: u64) {
         let rate_per_gmax = 0.5 * N as f64 * <Dim<1> as Geometry>::BETA;
@@ -402,36 +419,38 @@ fn timed_pair(bare_first: bool, engine: impl FnOnce(), bare: impl FnOnce()) -> (
     }
 }
 
-/// The engine and the bare loop from the same prepared state, in the order `bare_first`
-/// says; both must end in the same state, bit for bit.
-/// At N = `n`, `chunks` timed chunks after `benches/ratio.rs`'s four of preparation.
-fn white_noise(t_st: f64, seed: u64, bare_first: bool, n: usize, chunks: u64) -> (Measure, Measure) {
-    let config = EngineConfig { particles: n, density: 1.0, initial_temperature: t_st, rescale_band: RESCALE_BAND, initial_spin_variance: 0.0 };
-    let mut e = Engine::<_, _, 2>::new(Constant { alpha: ALPHA }, WhiteNoise::translational(1.0), config, replica_stream(seed, 0));
+/// The engine, prepared as `benches/ratio.rs` prepares it (four chunks), then `chunks`
+/// timed chunks of it and of the bare loop `B` started from its checkpoint, in the
+/// order `bare_first` says; the bare loop must end in the engine's state, bit for bit.
+fn replay<F, B, const D: usize>(mut e: Engine<Constant, F, D>, chunks: u64, bare_first: bool) -> (Measure, Measure)
+where
+    F: granular::forcing::Forcing,
+    B: BareLoop,
+    Dim<D>: Geometry + ImpactSampler<D>,
+{
     run_engine(&mut e, PREPARATION_CHUNKS);
     let start_state = e.checkpoint();
-    let mut bare = Bare::from(&start_state);
-    let (engine_seconds, bare_seconds) = timed_pair(bare_first, || run_engine(&mut e, chunks), || bare.run(chunks, 1.0));
+    let mut bare = B::from(&start_state);
+    let (engine_seconds, bare_seconds) = timed_pair(bare_first, || run_engine(&mut e, chunks), || bare.run(chunks));
     let end_state = e.checkpoint();
-    assert!(bare.same_as(&end_state), "the bare 2D loop left the engine's trajectory at N = {n}");
+    assert!(bare.same_as(&end_state), "the bare {D}D loop left the engine's trajectory at N = {}", e.particle_count());
     let candidates = end_state.counters.candidates - start_state.counters.candidates;
     let collisions = end_state.counters.collisions - start_state.counters.collisions;
     (measure(candidates, collisions, engine_seconds), measure(candidates, collisions, bare_seconds))
 }
 
-/// The same for 1D free cooling from T = 1.
+/// 2D white noise at N = `n` from T_st.
+fn white_noise(t_st: f64, seed: u64, bare_first: bool, n: usize, chunks: u64) -> (Measure, Measure) {
+    let config = EngineConfig { particles: n, density: 1.0, initial_temperature: t_st, rescale_band: RESCALE_BAND, initial_spin_variance: 0.0 };
+    let e = Engine::<_, _, 2>::new(Constant { alpha: ALPHA }, WhiteNoise::translational(STRENGTH), config, replica_stream(seed, 0));
+    replay::<_, Bare, 2>(e, chunks, bare_first)
+}
+
+/// 1D free cooling at N = 10⁵ from T = 1.
 fn cooling(seed: u64, bare_first: bool) -> (Measure, Measure) {
     let config = EngineConfig { particles: N, density: 1.0, initial_temperature: 1.0, rescale_band: RESCALE_BAND, initial_spin_variance: 0.0 };
-    let mut e = Engine::<_, _, 1>::new(Constant { alpha: ALPHA }, FreeCooling, config, replica_stream(seed, 0));
-    run_engine(&mut e, PREPARATION_CHUNKS);
-    let start_state = e.checkpoint();
-    let mut bare = BareCooling::from(&start_state);
-    let (engine_seconds, bare_seconds) = timed_pair(bare_first, || run_engine(&mut e, TIMED_CHUNKS), || bare.run(TIMED_CHUNKS));
-    let end_state = e.checkpoint();
-    assert!(bare.same_as(&end_state), "the bare 1D loop left the engine's trajectory");
-    let candidates = end_state.counters.candidates - start_state.counters.candidates;
-    let collisions = end_state.counters.collisions - start_state.counters.collisions;
-    (measure(candidates, collisions, engine_seconds), measure(candidates, collisions, bare_seconds))
+    let e = Engine::<_, _, 1>::new(Constant { alpha: ALPHA }, FreeCooling, config, replica_stream(seed, 0));
+    replay::<_, BareCooling, 1>(e, TIMED_CHUNKS, bare_first)
 }
 
 /// One round's measures.
