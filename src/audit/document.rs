@@ -131,9 +131,11 @@ fn distributions(
 
 /// The observable against the swept value, with the theory of the run reports
 /// where they have one (the first-Sonine kurtosis, for example). A crossing also
-/// shows its fitted curve, the crossing with its 95 % band, and, for a2 or the
+/// shows its fitted curve, the level it crosses (where not 0, which every linear
+/// axis through 0 draws), the crossing with its 95 % band, and, for a2 or the
 /// kurtosis of smooth particles with constant α against α, every Sonine order the
-/// reports quote (`theory::sonine::a2_orders`).
+/// reports quote (`theory::sonine::a2_orders`). A key or observable spanning
+/// decades goes on a log axis.
 #[allow(clippy::too_many_arguments)]
 fn sweep_figure(path: &Path, title: &str, key: &str, observable: &str, values: &[f64], measure: &crate::audit::measure::Measure, check: &CheckResult, runs: &Runs) -> Result<(), String> {
     use crate::audit::measure::{FitKind, Measure};
@@ -155,12 +157,14 @@ fn sweep_figure(path: &Path, title: &str, key: &str, observable: &str, values: &
     let measured: Vec<(f64, f64)> = points.iter().map(|p| (p.0, p.1)).collect();
     let error: Vec<f64> = points.iter().map(|p| p.2).collect();
     let (lo, hi) = (values.iter().copied().fold(f64::INFINITY, f64::min), values.iter().copied().fold(f64::NEG_INFINITY, f64::max));
-    let grid: Vec<f64> = (0..=40).map(|k| lo + (hi - lo) * k as f64 / 40.0).collect();
+    let x_axis = Axis::for_values(key, values);
+    let y_axis = Axis::for_values(observable, &measured.iter().map(|p| p.1).collect::<Vec<_>>());
+    let grid = x_axis.grid(lo, hi, 40);
     let mut series = vec![Series::measured("DSMC", measured.clone(), error.clone(), 0)];
     // Every quoted Sonine order, where it applies, else the reports' own theory.
     // The higher orders' quadrature is costly (about a second a point at order 5 in
     // d = 3) and the curves are smooth: nine points across the sweep.
-    let coarse: Vec<f64> = (0..=8).map(|k| lo + (hi - lo) * k as f64 / 8.0).collect();
+    let coarse = x_axis.grid(lo, hi, 8);
     let orders = scene.and_then(|s| sonine_orders(s, key, observable, &coarse));
     match orders {
         Some(curves) => {
@@ -188,11 +192,14 @@ fn sweep_figure(path: &Path, title: &str, key: &str, observable: &str, values: &
                 }
             };
             series.push(Series::curve(format!("{} fit", if *fit == FitKind::Linear { "linear" } else { "quadratic" }), curve, 1, Dash::Dotted));
+            if *level != 0.0 {
+                series.push(Series::curve(format!("level {observable} = {level}"), vec![(lo, *level), (hi, *level)], BLACK, Dash::Dashed));
+            }
             let (m, se) = (v.value.mean, v.value.stderr);
             series.push(Series::x_band(format!("crossing at {} (band: 95 %)", with_error(Some(m), Some(se))), m, m - 1.96 * se, m + 1.96 * se, 1));
         }
     }
-    plot(path, title, Axis::linear(key), Axis::linear(observable), &series)
+    plot(path, title, x_axis, y_axis, &series)
 }
 
 /// A labelled curve.

@@ -8,7 +8,8 @@
 //!   colour-blind-safe Okabe–Ito palette.
 //! - Error bars (±1 standard error) are drawn; the caption says where they are
 //!   smaller than the markers, and names any series drawn without them and why.
-//! - Quantities spanning decades go on log axes ([`Axis::log`]), labelled 10^k.
+//! - Quantities spanning decades go on log axes ([`Axis::log`]; [`Axis::for_values`]
+//!   decides for data not known in advance), labelled 10^k.
 //! - The legend sits in a corner of the plot area that covers nothing drawn, or
 //!   outside it, to the right, when no corner is free.
 //!
@@ -42,6 +43,31 @@ impl Axis {
 
     pub fn log(label: impl Into<String>) -> Self {
         Axis { label: label.into(), scale: Scale::Log }
+    }
+
+    /// Log where `values` are all positive and span two decades or more, else
+    /// linear: for axes whose data are not known in advance (a swept key).
+    pub fn for_values(label: impl Into<String>, values: &[f64]) -> Self {
+        let (lo, hi) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+        if lo > 0.0 && hi.is_finite() && hi >= 100.0 * lo {
+            Axis::log(label)
+        } else {
+            Axis::linear(label)
+        }
+    }
+
+    /// `n + 1` points from `lo` to `hi`, evenly spaced along this axis (where a
+    /// curve is evaluated).
+    pub fn grid(&self, lo: f64, hi: f64, n: usize) -> Vec<f64> {
+        (0..=n)
+            .map(|k| {
+                let t = k as f64 / n as f64;
+                match self.scale {
+                    Scale::Linear => lo + (hi - lo) * t,
+                    Scale::Log => lo * libm::pow(hi / lo, t),
+                }
+            })
+            .collect()
     }
 }
 
@@ -704,6 +730,18 @@ mod tests {
         for p in pieces.iter().flatten() {
             assert!((0.0..=10.0).contains(&p.0) && (0.0..=10.0).contains(&p.1));
         }
+    }
+
+    #[test]
+    fn axes_go_log_where_the_data_span_decades() {
+        assert_eq!(Axis::for_values("D", &[0.01, 1.0, 100.0]).scale, Scale::Log);
+        assert_eq!(Axis::for_values("α", &[0.6, 0.7, 0.8]).scale, Scale::Linear);
+        assert_eq!(Axis::for_values("rate", &[-1.0, 100.0]).scale, Scale::Linear);
+        assert_eq!(Axis::for_values("none", &[]).scale, Scale::Linear);
+        let g = Axis::log("D").grid(0.01, 100.0, 4);
+        assert!(g.iter().zip([0.01, 0.1, 1.0, 10.0, 100.0]).all(|(a, b)| (a - b).abs() < 1e-12 * b), "{g:?}");
+        let g = Axis::linear("α").grid(0.6, 1.0, 2);
+        assert!(g.iter().zip([0.6, 0.8, 1.0]).all(|(a, b)| (a - b).abs() < 1e-12), "{g:?}");
     }
 
     #[test]
