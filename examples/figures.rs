@@ -31,7 +31,12 @@ fn main() {
     }
     if args.is_empty() {
         match gallery(&targets) {
-            Ok(text) => std::fs::write(GALLERY, text).expect("docs/ is writable"),
+            Ok(text) => {
+                if let Err(e) = std::fs::create_dir_all("docs").and_then(|_| std::fs::write(GALLERY, text)) {
+                    eprintln!("{GALLERY}: {e}");
+                    std::process::exit(1);
+                }
+            }
             Err(e) => {
                 eprintln!("{e}");
                 std::process::exit(1);
@@ -58,8 +63,8 @@ fn title(svg: &Path) -> String {
     text[start..end].replace("&quot;", "\"").replace("&lt;", "<").replace("&gt;", ">").replace("&amp;", "&")
 }
 
-/// What a figure shows and the command that makes it, from its path; an unknown
-/// figure is an error, so that the gallery never leaves one out.
+/// What a figure shows and the commands that make it (Markdown), from its path; an
+/// unknown figure is an error, so that the gallery never leaves one out.
 fn describe(rel: &str) -> Result<(String, String), String> {
     let report = |which: &str| format!("granular report {which} --budget full");
     let known: &[(&str, &str, &str)] = &[
@@ -80,7 +85,7 @@ fn describe(rel: &str) -> Result<(String, String), String> {
         ("figures/paper/rrc/pcx-log.svg", "paper", "P(c_x) of the correlated random restitution with a fixed v0 (its genuine steady state) on a log axis, with both references."),
         ("figures/paper/rrc/pcx-linear.svg", "paper", "The same on a linear scale."),
         ("figures/paper/rrc/mu.svg", "paper", "μ(α) of the same run on log–log axes with the α⁻³ line."),
-        ("figures/tail/pcx-log.svg", "tail", "P(c_x) of scenes/tail-2d.toml (2D thermostat, α = 0.6) down to 10⁻⁹ P(0), with both references: the tail target of benches/README.md."),
+        ("figures/tail/pcx-log.svg", "tail", "P(c_x) of scenes/tail-2d.toml (2D thermostat, α = 0.6) down to about 10⁻⁸ P(0), with both references: the tail target of benches/README.md."),
         ("figures/tail/pcx-linear.svg", "tail", "The same on a linear scale."),
     ];
     if let Some((_, origin, what)) = known.iter().find(|(name, _, _)| *name == rel) {
@@ -90,7 +95,7 @@ fn describe(rel: &str) -> Result<(String, String), String> {
             "tail" => "granular plot scenes/tail-2d.toml --out verification/reports/figures/tail".to_string(),
             which => report(which),
         };
-        return Ok((what.to_string(), command));
+        return Ok((what.to_string(), format!("`{command}`")));
     }
     // The audit's: figures/<claim id>-<check>-<kind>.svg.
     let name = rel.strip_prefix("figures/").filter(|n| !n.contains('/')).ok_or_else(|| format!("{rel}: no description: add one to examples/figures.rs"))?;
@@ -99,7 +104,7 @@ fn describe(rel: &str) -> Result<(String, String), String> {
         ("-pcx-log", "P(c_x) of the check's runs on a log axis, with the Gaussian and the ν = 3/2 stretched exponential"),
         ("-pcx-linear", "P(c_x) of the check's runs on a linear scale, with both references"),
         ("-mu", "the collision-weighted μ(α) of the check's runs on log–log axes, with the α⁻³ line"),
-        ("-sweep", "the measured observable against the swept key, with the theory where there is one (for a crossing: its fit, the crossing with its 95 % band and every quoted Sonine order)"),
+        ("-sweep", "the measured observable against the swept key, with the theory where there is one (for a crossing: its fit, the level crossed where it is not 0, and the crossing with its 95 % band; for a2 or the kurtosis against α, every quoted Sonine order)"),
     ]
     .into_iter()
     .find(|(suffix, _)| stem.ends_with(suffix))
@@ -107,7 +112,7 @@ fn describe(rel: &str) -> Result<(String, String), String> {
     let claim = stem.strip_suffix(kind).and_then(|s| s.rsplit_once('-')).map(|(id, _)| id).unwrap_or(stem);
     let mut sentence = format!("{what}.");
     sentence[..1].make_ascii_uppercase();
-    Ok((sentence, format!("granular audit --budget full (or: granular plot --claim {claim} --budget full --out DIR)")))
+    Ok((sentence, format!("`granular audit --budget full`, or for this claim alone `granular plot --claim {claim} --budget full --out DIR`")))
 }
 
 fn gallery(figures: &[PathBuf]) -> Result<String, String> {
@@ -145,7 +150,7 @@ fn gallery(figures: &[PathBuf]) -> Result<String, String> {
         }
         let png = rel.trim_end_matches(".svg").to_string() + ".png";
         md.push_str(&format!(
-            "\n### {rel}\n\n{what} *{}*\n\n`{command}`\n\n[![{rel}](../{ROOT}/{png})](../{ROOT}/{rel})\n",
+            "\n### {rel}\n\n{what} *{}*\n\n{command}\n\n[![{rel}](../{ROOT}/{png})](../{ROOT}/{rel})\n",
             title(svg).replace('*', "\\*")
         ));
     }

@@ -143,15 +143,27 @@ fn every_committed_figure_passes() {
     assert_eq!(failed, 0, "{failed} of {} figures fail (above)", figures.len());
 }
 
-/// The gallery shows every committed figure, with its PNG preview beside the SVG.
+/// (width, height) of a PNG, from its header (IHDR follows the 8-byte signature).
+fn png_size(png: &[u8]) -> Option<(u32, u32)> {
+    let word = |k: usize| Some(u32::from_be_bytes(png.get(k..k + 4)?.try_into().ok()?));
+    (png.get(12..16) == Some(b"IHDR".as_slice())).then_some((word(16)?, word(20)?))
+}
+
+/// The gallery shows every committed figure, with its PNG preview beside the SVG,
+/// rendered from the SVG as it is now (at least of its size: a regenerated figure
+/// whose legend moved changes it).
 #[test]
 fn the_gallery_shows_every_figure() {
     let gallery = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/figures.md")).expect("docs/figures.md");
+    let rerender = "run `cargo run --release --example figures`";
     for f in committed() {
         let rel = relative(&f);
-        let png = f.with_extension("png");
-        assert!(gallery.contains(&format!("### {rel}\n")), "docs/figures.md does not show {rel}: run `cargo run --release --example figures`");
-        assert!(png.exists(), "{} has no PNG preview: run `cargo run --release --example figures`", rel);
+        assert!(gallery.contains(&format!("### {rel}\n")), "docs/figures.md does not show {rel}: {rerender}");
+        let png = std::fs::read(f.with_extension("png")).unwrap_or_else(|_| panic!("{rel} has no PNG preview: {rerender}"));
+        let svg = std::fs::read_to_string(&f).unwrap();
+        let doc = roxmltree::Document::parse(&svg).unwrap();
+        let size = |a: &str| doc.root_element().attribute(a).and_then(|v| v.parse::<u32>().ok());
+        assert_eq!(png_size(&png), size("width").zip(size("height")), "{rel}: the PNG preview is not of this SVG's size (stale?): {rerender}");
     }
 }
 
