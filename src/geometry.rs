@@ -154,6 +154,34 @@ impl Rotation<3> for Dim<3> {
 /// given the relative velocity `g` and its norm. Returns σ̂ and g·σ̂ (> 0).
 pub trait ImpactSampler<const D: usize> {
     fn impact(rng: &mut Stream, g: &[f64; D], g_norm: f64) -> ([f64; D], f64);
+    /// σ̂ uniform on the unit sphere, turned to the side where g·σ̂ ≥ 0 (the impact
+    /// direction of the inelastic Maxwell model, `collision::kernel`; the impulse
+    /// (g·σ̂)σ̂ is the same for ±σ̂). Returns σ̂ and g·σ̂.
+    fn isotropic_impact(rng: &mut Stream, g: &[f64; D]) -> ([f64; D], f64);
+}
+
+/// σ̂ or −σ̂, whichever has g·σ̂ ≥ 0, with g·σ̂.
+#[inline(always)]
+fn facing<const D: usize>(sigma: [f64; D], g: &[f64; D]) -> ([f64; D], f64) {
+    let gn = dot(g, &sigma);
+    if gn < 0.0 {
+        (sigma.map(|x| -x), -gn)
+    } else {
+        (sigma, gn)
+    }
+}
+
+/// A uniform point (a, b) of the unit disc by rejection from the square, with
+/// a² + b² (> 0: the 32-bit deviates are cell midpoints).
+#[inline(always)]
+fn disc_point(rng: &mut Stream) -> (f64, f64, f64) {
+    loop {
+        let (a, b) = rng::symmetric32_pair(rng);
+        let r2 = a * a + b * b;
+        if r2 < 1.0 {
+            return (a, b, r2);
+        }
+    }
 }
 
 impl ImpactSampler<1> for Dim<1> {
@@ -161,6 +189,12 @@ impl ImpactSampler<1> for Dim<1> {
     #[inline(always)]
     fn impact(_rng: &mut Stream, g: &[f64; 1], g_norm: f64) -> ([f64; 1], f64) {
         ([if g[0] > 0.0 { 1.0 } else { -1.0 }], g_norm)
+    }
+
+    /// The two directions ±1 give the same collision: σ̂ = sign g, no draw.
+    #[inline(always)]
+    fn isotropic_impact(_rng: &mut Stream, g: &[f64; 1]) -> ([f64; 1], f64) {
+        ([if g[0] > 0.0 { 1.0 } else { -1.0 }], g[0].abs())
     }
 }
 
@@ -174,6 +208,14 @@ impl ImpactSampler<2> for Dim<2> {
         let (x, y) = (g[0] / g_norm, g[1] / g_norm);
         ([c * x - s * y, s * x + c * y], g_norm * c)
     }
+
+    /// A uniform point (a, b) of the disc at angle φ has the angle 2φ uniform:
+    /// σ̂ = ((a² − b²), 2ab)/(a² + b²), no trigonometric function.
+    #[inline(always)]
+    fn isotropic_impact(rng: &mut Stream, g: &[f64; 2]) -> ([f64; 2], f64) {
+        let (a, b, r2) = disc_point(rng);
+        facing([(a * a - b * b) / r2, 2.0 * a * b / r2], g)
+    }
 }
 
 impl ImpactSampler<3> for Dim<3> {
@@ -183,13 +225,7 @@ impl ImpactSampler<3> for Dim<3> {
     /// (Duff et al., J. Comput. Graph. Tech. 6(1), 2017).
     #[inline(always)]
     fn impact(rng: &mut Stream, g: &[f64; 3], g_norm: f64) -> ([f64; 3], f64) {
-        let (a, b, r2) = loop {
-            let (a, b) = rng::symmetric32_pair(rng);
-            let r2 = a * a + b * b;
-            if r2 < 1.0 {
-                break (a, b, r2);
-            }
-        };
+        let (a, b, r2) = disc_point(rng);
         let c = (1.0 - r2).sqrt();
         let n = [g[0] / g_norm, g[1] / g_norm, g[2] / g_norm];
         let sign = 1.0f64.copysign(n[2]);
@@ -203,6 +239,15 @@ impl ImpactSampler<3> for Dim<3> {
             c * n[2] + a * e1[2] + b * e2[2],
         ];
         (sigma, g_norm * c)
+    }
+
+    /// Marsaglia's method (Ann. Math. Stat. 43, 645, 1972): a uniform point (a, b) of
+    /// the disc gives (2a√(1 − r²), 2b√(1 − r²), 1 − 2r²) uniform on the sphere.
+    #[inline(always)]
+    fn isotropic_impact(rng: &mut Stream, g: &[f64; 3]) -> ([f64; 3], f64) {
+        let (a, b, r2) = disc_point(rng);
+        let s = 2.0 * (1.0 - r2).sqrt();
+        facing([a * s, b * s, 1.0 - 2.0 * r2], g)
     }
 }
 
@@ -263,6 +308,42 @@ mod tests {
         check_mean_cosine::<1>(1.0);
         check_mean_cosine::<2>(std::f64::consts::PI / 4.0);
         check_mean_cosine::<3>(2.0 / 3.0);
+    }
+
+    /// The isotropic impact of the Maxwell kernel: unit vectors with g·σ̂ ≥ 0 whose
+    /// cosine with ĝ has the moments of a uniform direction, ⟨u²⟩ = 1/d and
+    /// ⟨u⁴⟩ = 3/(d(d+2)) (5 standard errors).
+    fn check_isotropic<const D: usize>()
+    where
+        Dim<D>: ImpactSampler<D>,
+    {
+        let mut rng = replica_stream(5, 0);
+        let g: [f64; D] = std::array::from_fn(|k| 0.7 - 0.4 * k as f64);
+        let norm = dot(&g, &g).sqrt();
+        let n = 400_000;
+        let (mut s2, mut s4, mut s8) = (0.0, 0.0, 0.0);
+        for _ in 0..n {
+            let (sigma, gn) = Dim::<D>::isotropic_impact(&mut rng, &g);
+            assert!((dot(&sigma, &sigma) - 1.0).abs() < 1e-12);
+            assert!(gn >= 0.0 && (dot(&g, &sigma) - gn).abs() < 1e-12 * norm);
+            let u2 = (gn / norm).powi(2);
+            s2 += u2;
+            s4 += u2 * u2;
+            s8 += u2.powi(4);
+        }
+        let d = D as f64;
+        let (m2, m4) = (s2 / n as f64, s4 / n as f64);
+        let (se2, se4) = (((s4 / n as f64 - m2 * m2) / n as f64).sqrt(), ((s8 / n as f64 - m4 * m4) / n as f64).sqrt());
+        println!("d={D}: <u²> = {m2:.5} ± {se2:.5} (expect {:.5}), <u⁴> = {m4:.5} ± {se4:.5} (expect {:.5})", 1.0 / d, 3.0 / (d * (d + 2.0)));
+        assert!((m2 - 1.0 / d).abs() <= 5.0 * se2 + 1e-12);
+        assert!((m4 - 3.0 / (d * (d + 2.0))).abs() <= 5.0 * se4 + 1e-12);
+    }
+
+    #[test]
+    fn isotropic_impact_moments() {
+        check_isotropic::<1>();
+        check_isotropic::<2>();
+        check_isotropic::<3>();
     }
 
     /// In 3D the azimuth about ĝ must be uniform: the mean of σ̂ ⊥ ĝ vanishes.

@@ -2,6 +2,7 @@
 //! scene (`run`), the replica loop, and the merge of replicas in replica order.
 
 use crate::collision::correlated::{Tail, VelocityScale};
+use crate::collision::kernel::{Hard, Kernel, Maxwell};
 use crate::collision::{CollisionRule, Constant, Correlated, RandomRestitution, Rough, Walton};
 use crate::engine::{Checkpoint, Counters, Engine, EngineConfig};
 use crate::error::InputError;
@@ -69,12 +70,12 @@ where
 {
     let q = scene.collision.inertia(D);
     match &scene.collision {
-        CollisionSpec::Constant { alpha } => with_forcing::<_, D>(scene, Constant { alpha: *alpha }, progress, control),
-        CollisionSpec::Random { mu } => {
+        CollisionSpec::Constant { alpha, .. } => with_kernel::<_, D>(scene, Constant { alpha: *alpha }, progress, control),
+        CollisionSpec::Random { mu, .. } => {
             let mu = Arc::new(mu.build("scene", &scene.base_dir)?);
-            with_forcing::<_, D>(scene, RandomRestitution { mu }, progress, control)
+            with_kernel::<_, D>(scene, RandomRestitution { mu }, progress, control)
         }
-        CollisionSpec::Correlated { alpha0, r, peak, tail, scale, v0 } => {
+        CollisionSpec::Correlated { alpha0, r, peak, tail, scale, v0, .. } => {
             let rule = Correlated {
                 alpha0: *alpha0,
                 r: *r,
@@ -100,18 +101,37 @@ where
     }
 }
 
-/// The dispatch on the forcing, for a given rule and dimension.
+/// The dispatch on the collision kernel, for the rules that allow the Maxwell kernel
+/// (validation admits it only with free cooling or white noise; only those loops are
+/// compiled for it).
+fn with_kernel<R, const D: usize>(scene: &Scene, rule: R, progress: Progress<'_>, control: Option<&Control<'_>>) -> Result<Outcome, InputError>
+where
+    R: CollisionRule<D>,
+    Dim<D>: Geometry + ImpactSampler<D> + Rotation<D>,
+{
+    let Some(frequency) = scene.collision.maxwell_frequency() else {
+        return with_forcing::<_, D>(scene, rule, progress, control);
+    };
+    let kernel = Maxwell { frequency };
+    match &scene.forcing {
+        ForcingSpec::None {} => run_model::<_, _, D, _>(scene, rule, kernel, FreeCooling, progress, control),
+        ForcingSpec::WhiteNoise { .. } => run_model::<_, _, D, _>(scene, rule, kernel, white_noise(scene), progress, control),
+        ForcingSpec::Multiplicative { .. } => unreachable!("validation refuses the Maxwell kernel with multiplicative driving"),
+    }
+}
+
+/// The dispatch on the forcing, for a given rule and dimension (hard spheres).
 fn with_forcing<R, const D: usize>(scene: &Scene, rule: R, progress: Progress<'_>, control: Option<&Control<'_>>) -> Result<Outcome, InputError>
 where
     R: CollisionRule<D>,
     Dim<D>: Geometry + ImpactSampler<D> + Rotation<D>,
 {
     match &scene.forcing {
-        ForcingSpec::None {} => run_model::<_, _, D>(scene, rule, FreeCooling, progress, control),
-        ForcingSpec::WhiteNoise { .. } => run_model::<_, _, D>(scene, rule, white_noise(scene), progress, control),
+        ForcingSpec::None {} => run_model::<_, _, D, _>(scene, rule, Hard, FreeCooling, progress, control),
+        ForcingSpec::WhiteNoise { .. } => run_model::<_, _, D, _>(scene, rule, Hard, white_noise(scene), progress, control),
         ForcingSpec::Multiplicative { strength, delta, step } => {
             let substep = step / theory::collision_frequency(reference_temperature(scene), D, scene.density, 0.0);
-            run_model::<_, _, D>(scene, rule, Multiplicative::new(*strength, *delta, substep), progress, control)
+            run_model::<_, _, D, _>(scene, rule, Hard, Multiplicative::new(*strength, *delta, substep), progress, control)
         }
     }
 }
@@ -131,7 +151,7 @@ pub fn reference_temperature(scene: &Scene) -> f64 {
 /// The Maxwellian steady state of multiplicative driving with the constant rule.
 fn multiplicative_steady_temperature(scene: &Scene) -> Option<f64> {
     match (&scene.collision, &scene.forcing) {
-        (CollisionSpec::Constant { alpha }, ForcingSpec::Multiplicative { strength, delta, .. }) => {
+        (CollisionSpec::Constant { alpha, .. }, ForcingSpec::Multiplicative { strength, delta, .. }) => {
             theory::multiplicative_stationary_temperature(*strength, *delta, *alpha, scene.dimension, scene.density)
         }
         _ => None,
@@ -223,10 +243,11 @@ pub struct Outcome {
     pub results: Vec<ReplicaResult>,
 }
 
-fn run_model<R, F, const D: usize>(scene: &Scene, rule: R, forcing: F, progress: Progress<'_>, control: Option<&Control<'_>>) -> Result<Outcome, InputError>
+fn run_model<R, F, const D: usize, K>(scene: &Scene, rule: R, kernel: K, forcing: F, progress: Progress<'_>, control: Option<&Control<'_>>) -> Result<Outcome, InputError>
 where
     R: CollisionRule<D>,
     F: Forcing,
+    K: Kernel<D>,
     Dim<D>: Geometry + ImpactSampler<D> + Rotation<D>,
 {
     let start = Instant::now();
@@ -249,13 +270,13 @@ where
             let resumed = control.and_then(|c| c.resume.iter().find(|s| s.replica == replica));
             let (engine, recorder, next) = match resumed {
                 Some(state) => {
-                    let engine = Engine::<R, F, D>::resume(rule.clone(), forcing.clone(), &state.engine).ok_or_else(|| {
+                    let engine = Engine::<R, F, D, K>::resume_with_kernel(rule.clone(), kernel, forcing.clone(), &state.engine).ok_or_else(|| {
                         InputError::new("checkpoint", format!("replica {replica}"), "its state does not fit this scene's rule, forcing and dimension")
                     })?;
                     (engine, state.recorder.clone(), state.next_snapshot)
                 }
                 None => {
-                    let engine = Engine::<R, F, D>::new(rule.clone(), forcing.clone(), config, replica_stream(scene.seed, replica as u64));
+                    let engine = Engine::<R, F, D, K>::with_kernel(rule.clone(), kernel, forcing.clone(), config, replica_stream(scene.seed, replica as u64));
                     let recorder = new_recorder(scene, &engine);
                     (engine, recorder, 0)
                 }
@@ -305,15 +326,16 @@ fn stop_suffix(mut e: InputError, nothing: bool) -> InputError {
 }
 
 /// The empty record of a replica of this scene.
-fn new_recorder<R, F, const D: usize>(scene: &Scene, engine: &Engine<R, F, D>) -> Recorder
+fn new_recorder<R, F, const D: usize, K>(scene: &Scene, engine: &Engine<R, F, D, K>) -> Recorder
 where
     R: CollisionRule<D>,
     F: Forcing,
+    K: Kernel<D>,
     Dim<D>: Geometry + ImpactSampler<D> + Rotation<D>,
 {
     let histogram = HistogramSpec { bins: scene.sampling.bins, c_max: scene.sampling.c_max };
     let mut recorder = Recorder::new(D, scene.particles, histogram);
-    if R::LOGS_RESTITUTION {
+    if R::LOGS_RESTITUTION || heavy_tails(scene) {
         recorder = recorder.with_tails();
     }
     if let ForcingSpec::Multiplicative { delta, .. } = scene.forcing {
@@ -376,10 +398,10 @@ pub const RUNAWAY_FACTOR: f64 = 1e6;
 /// a fresh replica). Between snapshots the engine runs in chunks of one collision
 /// per particle, with maintenance after each; the chunk boundaries depend only on the
 /// collision count, so a replica saved at one and resumed gets the same bits.
-fn run_replica<R, F, const D: usize>(
+fn run_replica<R, F, const D: usize, K>(
     scene: &Scene,
     replica: usize,
-    mut engine: Engine<R, F, D>,
+    mut engine: Engine<R, F, D, K>,
     mut recorder: Recorder,
     next: usize,
     progress: Progress<'_>,
@@ -388,13 +410,14 @@ fn run_replica<R, F, const D: usize>(
 where
     R: CollisionRule<D>,
     F: Forcing,
+    K: Kernel<D>,
     Dim<D>: Geometry + ImpactSampler<D> + Rotation<D>,
 {
     let n = scene.particles;
     let chunk = (n as u64 / 2).max(1);
     let watch = matches!(scene.forcing, ForcingSpec::Multiplicative { .. }).then(|| reference_temperature(scene));
     let mut last_save = Instant::now();
-    let cpp = |e: &Engine<R, F, D>| 2.0 * e.counters().collisions as f64 / n as f64;
+    let cpp = |e: &Engine<R, F, D, K>| 2.0 * e.counters().collisions as f64 / n as f64;
     let mut stop = None;
     let mut k = next;
     'snapshots: while k <= scene.sampling.samples {
@@ -454,10 +477,13 @@ pub fn initial_temperature(scene: &Scene) -> f64 {
         return t;
     }
     match (&scene.collision, scene.forcing.white_noise()) {
-        (CollisionSpec::Constant { alpha }, Some((strength, _))) if *alpha < 1.0 => {
-            let a2 = theory::a2_heated(*alpha, scene.dimension);
-            theory::stationary_temperature(strength, *alpha, scene.dimension, scene.density, a2)
-        }
+        (CollisionSpec::Constant { alpha, .. }, Some((strength, _))) if *alpha < 1.0 => match scene.collision.maxwell_frequency() {
+            Some(frequency) => theory::maxwell::Model::new(scene.dimension, *alpha).stationary_temperature(strength, frequency),
+            None => {
+                let a2 = theory::a2_heated(*alpha, scene.dimension);
+                theory::stationary_temperature(strength, *alpha, scene.dimension, scene.density, a2)
+            }
+        },
         (CollisionSpec::Rough { alpha_n, alpha_t, .. }, Some((strength, 0.0))) => {
             let m = theory::RoughMaxwellian::new(scene.dimension, *alpha_n, *alpha_t, scene.collision.inertia(scene.dimension));
             m.stationary_temperature(strength, scene.density).unwrap_or(1.0)
@@ -526,6 +552,13 @@ pub fn fixed_scale_steady_state(scene: &Scene) -> bool {
     matches!(scene.forcing, ForcingSpec::None {}) && matches!(scene.collision, CollisionSpec::Correlated { v0: Some(_), .. })
 }
 
+/// Whether the velocity distribution has a power-law tail, so that the report has
+/// tail statistics: random restitution, and the inelastic Maxwell model's cooling
+/// state (`theory::maxwell`).
+pub fn heavy_tails(scene: &Scene) -> bool {
+    random_rule(scene) || scene.collision.maxwell_frequency().is_some() && matches!(scene.forcing, ForcingSpec::None {})
+}
+
 /// Whether the scene's rule draws random restitution coefficients (heavy tails).
 pub fn random_rule(scene: &Scene) -> bool {
     matches!(scene.collision, CollisionSpec::Random { .. } | CollisionSpec::Correlated { .. })
@@ -556,7 +589,10 @@ pub fn observable_names(scene: &Scene) -> Vec<&'static str> {
                 names.push("temperature");
             }
             names.push("energy_drift_rate");
-            if matches!(scene.collision, CollisionSpec::Constant { .. }) {
+            if scene.collision.maxwell_frequency().is_some() {
+                // The inelastic Maxwell model's cooling state has a power-law tail.
+                names.push("power_law_exponent");
+            } else if matches!(scene.collision, CollisionSpec::Constant { .. }) {
                 names.push("reduced_cooling_rate");
             }
         }
@@ -594,8 +630,15 @@ pub fn predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> {
 fn reduced_predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> {
     let d = scene.dimension;
     let mut out = Vec::new();
+    let maxwell = scene.collision.maxwell_frequency();
     match (&scene.collision, &scene.forcing) {
-        (CollisionSpec::Constant { alpha }, ForcingSpec::WhiteNoise { strength: Some(strength), .. }) => {
+        // The inelastic Maxwell model: its exact results replace the hard-sphere ones.
+        (CollisionSpec::Constant { alpha, .. }, _) if maxwell.is_some() => {
+            let strength = scene.forcing.white_noise().map(|(d, _)| d);
+            out.extend(theory::maxwell::predictions(d, *alpha, strength, maxwell.unwrap_or(1.0), scene.particles));
+        }
+        (_, _) if maxwell.is_some() => {}
+        (CollisionSpec::Constant { alpha, .. }, ForcingSpec::WhiteNoise { strength: Some(strength), .. }) => {
             let a2 = theory::a2_heated(*alpha, d);
             out.push(("a2", a2, "first Sonine, white-noise steady state (van Noije & Ernst 1998)"));
             out.push(("kurtosis", 3.0 * a2, "3·a2 (isotropic)"));
@@ -614,7 +657,7 @@ fn reduced_predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> 
                 ));
             }
         }
-        (CollisionSpec::Constant { alpha }, ForcingSpec::None {}) => {
+        (CollisionSpec::Constant { alpha, .. }, ForcingSpec::None {}) => {
             let a2 = theory::a2_cooling(*alpha, d);
             out.push(("a2", a2, "first Sonine, homogeneous cooling state (van Noije & Ernst 1998)"));
             out.push(("kurtosis", 3.0 * a2, "3·a2 (isotropic)"));
@@ -645,7 +688,7 @@ fn reduced_predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> 
         // Only results expected to hold are predictions: the Maxwellian estimate of the
         // drift, −(1 − ⟨α²⟩)/d, is off by tens of σ for these non-Gaussian laws, and the
         // experiments' ν = 1.5 is a claim to audit, not a theory.
-        (CollisionSpec::Random { mu }, _) => {
+        (CollisionSpec::Random { mu, .. }, _) => {
             if let Ok(mu) = mu.build("scene", &scene.base_dir) {
                 if d == 1 {
                     let f = |s: f64| mu.expectation(|a| libm::pow((1.0 - a).abs() / 2.0, s - 2.0) + libm::pow((1.0 + a) / 2.0, s - 2.0));
@@ -695,7 +738,7 @@ fn reduced_predictions(scene: &Scene) -> Vec<(&'static str, f64, &'static str)> 
 /// gave a3 = −68 at one seed and −11 to −15, each "± 1–3", at others. A μ without a
 /// root, such as U[0.2, 1.7], has no predicted tail and keeps its moments, which
 /// grow with N (verification/reports/rrc.md).
-fn diverging_moment(name: &str, s: f64) -> Option<String> {
+fn diverging_moment(name: &str, s: f64, source: &str) -> Option<String> {
     let order = match name {
         "a2" | "kurtosis" => 4.0,
         "a3" => 6.0,
@@ -708,7 +751,7 @@ fn diverging_moment(name: &str, s: f64) -> Option<String> {
     } else {
         return None;
     };
-    Some(format!("⟨v^{moment}⟩ diverges for the tail |v|^(−s), s = {s:.3} (the larger root of F(s) = 1, PHYSICS.md §6): {what}"))
+    Some(format!("⟨v^{moment}⟩ diverges for the tail |v|^(−s), s = {s:.3} ({source}): {what}"))
 }
 
 fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> Report {
@@ -729,6 +772,8 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
     let c_x = observe::c_x_histogram(&recorders, window);
     let (velocity_hill, alpha_hill) = if random_rule(scene) {
         (observe::tails::velocity_hill(&recorders, window), observe::tails::alpha_hill(&recorders, window))
+    } else if heavy_tails(scene) {
+        (observe::tails::velocity_hill(&recorders, window), Vec::new())
     } else {
         (Vec::new(), Vec::new())
     };
@@ -737,9 +782,11 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
     let mut observables = std::collections::BTreeMap::new();
     let mut missing = Vec::new();
     let theory: std::collections::BTreeMap<_, _> = reduced_predictions(scene).into_iter().map(|(k, v, _)| (k, v)).collect();
-    let tail_exponent = theory.get("power_law_exponent").copied();
+    // Where the tail comes from, for the message of a moment that diverges.
+    let tail_source = if scene.collision.maxwell_frequency().is_some() { "inelastic Maxwell model, theory::maxwell" } else { "the larger root of F(s) = 1, PHYSICS.md §6" };
+    let tail_exponent = theory.get("power_law_exponent").map(|s| (*s, tail_source));
     for name in observable_names(scene) {
-        if let Some(why) = tail_exponent.and_then(|s| diverging_moment(name, s)) {
+        if let Some(why) = tail_exponent.and_then(|(s, note)| diverging_moment(name, s, note)) {
             missing.push((name, why));
             observables.insert(name, observe::Estimate::missing());
             continue;
@@ -880,7 +927,7 @@ fn summarise(scene: &Scene, results: Vec<ReplicaResult>, wall_seconds: f64) -> R
             h.insert("c_x", c_x);
             h
         },
-        tails: random_rule(scene).then(|| crate::report::Tails {
+        tails: heavy_tails(scene).then(|| crate::report::Tails {
             velocity_hill,
             alpha_hill,
             stretched_range: STRETCHED_RANGE,

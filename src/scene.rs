@@ -45,9 +45,23 @@ pub struct Scene {
 #[serde(tag = "rule", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum CollisionSpec {
     /// Smooth spheres, constant normal restitution α ∈ [0, 1].
-    Constant { alpha: f64 },
+    Constant {
+        alpha: f64,
+        #[serde(default, skip_serializing_if = "KernelSpec::is_hard")]
+        kernel: KernelSpec,
+        /// ν0 of the Maxwell kernel (collisions per particle per unit time).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        frequency: Option<f64>,
+    },
     /// Random restitution drawn from μ(α) at each collision, independent of g.
-    Random { mu: MuSpec },
+    Random {
+        mu: MuSpec,
+        #[serde(default, skip_serializing_if = "KernelSpec::is_hard")]
+        kernel: KernelSpec,
+        /// ν0 of the Maxwell kernel (collisions per particle per unit time).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        frequency: Option<f64>,
+    },
     /// The paper's correlated model μ(α | g̃) (PHYSICS.md §4).
     Correlated {
         alpha0: f64,
@@ -63,6 +77,11 @@ pub enum CollisionSpec {
         /// A fixed physical velocity scale instead of the instantaneous one.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         v0: Option<f64>,
+        #[serde(default, skip_serializing_if = "KernelSpec::is_hard")]
+        kernel: KernelSpec,
+        /// ν0 of the Maxwell kernel (collisions per particle per unit time).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        frequency: Option<f64>,
     },
     /// Rough spheres: normal α_n ∈ [0, 1], tangential α_t ∈ [−1, 1] (d = 2, 3).
     Rough {
@@ -71,6 +90,11 @@ pub enum CollisionSpec {
         /// I/(m a²); default 1/2 (discs), 2/5 (spheres).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         q: Option<f64>,
+        #[serde(default, skip_serializing_if = "KernelSpec::is_hard")]
+        kernel: KernelSpec,
+        /// ν0 of the Maxwell kernel (collisions per particle per unit time).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        frequency: Option<f64>,
     },
     /// Coulomb friction (Walton): α_n, sticking β0 ∈ [−1, 1], friction μ ≥ 0 (d = 2, 3).
     Walton {
@@ -79,10 +103,54 @@ pub enum CollisionSpec {
         friction: f64,
         #[serde(default, skip_serializing_if = "Option::is_none")]
         q: Option<f64>,
+        #[serde(default, skip_serializing_if = "KernelSpec::is_hard")]
+        kernel: KernelSpec,
+        /// ν0 of the Maxwell kernel (collisions per particle per unit time).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        frequency: Option<f64>,
     },
 }
 
+/// `collision.kernel`: how often pairs collide (`collision::kernel`).
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum KernelSpec {
+    /// Inelastic hard spheres: rate ∝ (g·σ̂)⁺ (the default).
+    #[default]
+    Hard,
+    /// The inelastic Maxwell model (Ernst & Brito 2002): a constant collision
+    /// frequency ν0 per particle and σ̂ uniform on the sphere.
+    Maxwell,
+}
+
+impl KernelSpec {
+    fn is_hard(&self) -> bool {
+        *self == KernelSpec::Hard
+    }
+}
+
+/// The default ν0 of the Maxwell kernel: one collision per particle per unit time.
+pub const DEFAULT_FREQUENCY: f64 = 1.0;
+
 impl CollisionSpec {
+    /// The keys `kernel` and `frequency` as given.
+    pub fn kernel(&self) -> (KernelSpec, Option<f64>) {
+        let (CollisionSpec::Constant { kernel, frequency, .. }
+        | CollisionSpec::Random { kernel, frequency, .. }
+        | CollisionSpec::Correlated { kernel, frequency, .. }
+        | CollisionSpec::Rough { kernel, frequency, .. }
+        | CollisionSpec::Walton { kernel, frequency, .. }) = self;
+        (*kernel, *frequency)
+    }
+
+    /// ν0 (default 1) if the kernel is the inelastic Maxwell model's.
+    pub fn maxwell_frequency(&self) -> Option<f64> {
+        match self.kernel() {
+            (KernelSpec::Maxwell, f) => Some(f.unwrap_or(DEFAULT_FREQUENCY)),
+            (KernelSpec::Hard, _) => None,
+        }
+    }
+
     /// Whether particles of this rule spin (rough and Walton).
     pub fn has_spin(&self) -> bool {
         matches!(self, CollisionSpec::Rough { .. } | CollisionSpec::Walton { .. })
@@ -101,7 +169,7 @@ impl CollisionSpec {
     /// Whether no collision dissipates energy.
     pub fn elastic(&self) -> bool {
         match self {
-            CollisionSpec::Constant { alpha } => *alpha == 1.0,
+            CollisionSpec::Constant { alpha, .. } => *alpha == 1.0,
             CollisionSpec::Rough { alpha_n, alpha_t, .. } => *alpha_n == 1.0 && (alpha_t.abs() == 1.0),
             CollisionSpec::Walton { alpha_n, .. } => *alpha_n == 1.0 && self.spins_decoupled(),
             CollisionSpec::Random { .. } | CollisionSpec::Correlated { .. } => false,
@@ -478,8 +546,8 @@ impl Scene {
             return err("collision.rule", "rough and walton need spinning particles: dimension must be 2 or 3 (rods in d = 1 cannot rotate)".into());
         }
         match &self.collision {
-            CollisionSpec::Constant { alpha } => in_range(source, "collision.alpha", *alpha, 0.0, 1.0)?,
-            CollisionSpec::Random { mu } => {
+            CollisionSpec::Constant { alpha, .. } => in_range(source, "collision.alpha", *alpha, 0.0, 1.0)?,
+            CollisionSpec::Random { mu, .. } => {
                 mu.build(source, &self.base_dir)?;
             }
             CollisionSpec::Correlated { alpha0, r, peak, v0, .. } => {
@@ -492,12 +560,12 @@ impl Scene {
                     positive(source, "collision.v0", *v)?;
                 }
             }
-            CollisionSpec::Rough { alpha_n, alpha_t, q } => {
+            CollisionSpec::Rough { alpha_n, alpha_t, q, .. } => {
                 in_range(source, "collision.alpha_n", *alpha_n, 0.0, 1.0)?;
                 in_range(source, "collision.alpha_t", *alpha_t, -1.0, 1.0)?;
                 inertia(source, *q)?;
             }
-            CollisionSpec::Walton { alpha_n, beta0, friction, q } => {
+            CollisionSpec::Walton { alpha_n, beta0, friction, q, .. } => {
                 in_range(source, "collision.alpha_n", *alpha_n, 0.0, 1.0)?;
                 in_range(source, "collision.beta0", *beta0, -1.0, 1.0)?;
                 if !(friction.is_finite() && *friction >= 0.0) {
@@ -506,6 +574,7 @@ impl Scene {
                 inertia(source, *q)?;
             }
         }
+        self.validate_kernel(source)?;
         match &self.forcing {
             ForcingSpec::None {} => {}
             ForcingSpec::Multiplicative { strength, delta, step } => {
@@ -572,7 +641,9 @@ impl Scene {
             );
         }
         let total = (s.warmup + s.samples as f64 * s.interval) * self.particles as f64 / 2.0;
-        if let (ForcingSpec::None {}, CollisionSpec::Constant { alpha }) = (&self.forcing, &self.collision) {
+        // (Under the Maxwell kernel time grows linearly with the collisions, whatever T.)
+        let hard = self.collision.maxwell_frequency().is_none();
+        if let (ForcingSpec::None {}, CollisionSpec::Constant { alpha, .. }, true) = (&self.forcing, &self.collision, hard) {
             // Free cooling lowers ln T by about (1−α²)/d per collision per particle.
             // T itself is stored through its logarithm, but the physical time grows as
             // T^(−1/2) and is kept as a plain number: beyond e^(−600) it would approach
@@ -596,6 +667,36 @@ impl Scene {
                 "sampling",
                 format!("asks for {total:.3e} collisions per replica; at most {MAX_COLLISIONS:e} allowed"),
             );
+        }
+        Ok(())
+    }
+
+    /// `collision.kernel` and `collision.frequency`: the Maxwell kernel only with the
+    /// rules whose restitution does not depend on the relative velocity (constant,
+    /// random), and only with free cooling or white noise.
+    fn validate_kernel(&self, source: &str) -> Result<(), InputError> {
+        let err = |key: &str, msg: &str| Err(InputError::new(source, key, msg.to_string()));
+        let (kernel, frequency) = self.collision.kernel();
+        if kernel == KernelSpec::Hard {
+            return match frequency {
+                Some(_) => err("collision.frequency", "applies only to kernel = \"maxwell\" (hard spheres collide at a rate set by |g|); remove it"),
+                None => Ok(()),
+            };
+        }
+        match &self.collision {
+            CollisionSpec::Correlated { .. } => {
+                return err("collision.kernel", "\"maxwell\" does not apply to rule = \"correlated\": its μ(α | g̃) is the paper's law for hard-sphere collisions, weighted by |g|, and no inelastic Maxwell model with it is published; allowed here: \"hard\"");
+            }
+            CollisionSpec::Rough { .. } | CollisionSpec::Walton { .. } => {
+                return err("collision.kernel", "\"maxwell\" applies to the smooth rules constant and random only (no rough inelastic Maxwell model is implemented); allowed here: \"hard\"");
+            }
+            CollisionSpec::Constant { .. } | CollisionSpec::Random { .. } => {}
+        }
+        if matches!(self.forcing, ForcingSpec::Multiplicative { .. }) {
+            return err("collision.kernel", "\"maxwell\" runs with forcing.kind = \"none\" or \"white-noise\" (multiplicative driving's sub-step is set by the hard-sphere collision time); allowed here: \"hard\"");
+        }
+        if let Some(f) = frequency {
+            positive(source, "collision.frequency", f)?;
         }
         Ok(())
     }
@@ -717,7 +818,7 @@ strength = 1.0
     #[test]
     fn defaults_and_overrides() {
         let s = parse(GOOD, &["collision.alpha=0.7", "sampling.samples=3"]).unwrap();
-        assert_eq!(s.collision, CollisionSpec::Constant { alpha: 0.7 });
+        assert_eq!(s.collision, CollisionSpec::Constant { alpha: 0.7, kernel: KernelSpec::Hard, frequency: None });
         assert_eq!(s.sampling.samples, 3);
         assert_eq!(s.replicas, 1);
         assert_eq!(s.density, 1.0);

@@ -164,7 +164,7 @@ impl SceneKey {
         let mut h = Fnv::new();
         h.bytes(serde_json::to_string(scene).expect("scenes serialise").as_bytes());
         // A tabulated μ(α) is named by its file: its contents are part of the scene.
-        if let crate::scene::CollisionSpec::Random { mu: crate::scene::MuSpec::Table { file } } = &scene.collision {
+        if let crate::scene::CollisionSpec::Random { mu: crate::scene::MuSpec::Table { file }, .. } = &scene.collision {
             h.bytes(&std::fs::read(scene.base_dir.join(file)).unwrap_or_default());
         }
         SceneKey { hash: format!("{:016x}", h.0), seed: scene.seed, replicas: scene.replicas, name: scene.name.clone() }

@@ -128,6 +128,11 @@ impl Units {
         if let CollisionSpec::Correlated { v0: Some(v0), .. } = &mut s.collision {
             *v0 = convert("collision.v0", *v0, self.ln_unit(1.0, 0.0))?;
         }
+        // ν0 of the Maxwell kernel (its default too) is a rate: time^(−1).
+        let maxwell = scene.collision.maxwell_frequency();
+        if let (Some(nu), CollisionSpec::Constant { frequency, .. } | CollisionSpec::Random { frequency, .. }) = (maxwell, &mut s.collision) {
+            *frequency = Some(convert("collision.frequency", nu, self.ln_unit(0.0, -1.0))?);
+        }
         Ok(s)
     }
 

@@ -6,6 +6,7 @@
 
 pub mod constant;
 pub mod correlated;
+pub mod kernel;
 pub mod random;
 pub mod rough;
 pub mod walton;

@@ -3,6 +3,7 @@
 //! seed, stream and word position), and the digest that identifies it.
 
 use super::{Counters, Engine, Particles, RestitutionLog};
+use crate::collision::kernel::{Hard, Kernel};
 use crate::collision::CollisionRule;
 use crate::forcing::Forcing;
 use crate::geometry::{Dim, Geometry, ImpactSampler};
@@ -43,6 +44,20 @@ where
     F: Forcing,
     Dim<D>: Geometry + ImpactSampler<D>,
 {
+    /// Rebuilds the hard-sphere replica a checkpoint was taken of; `None` if the
+    /// checkpoint's dimension or storage does not match this rule and forcing.
+    pub fn resume(rule: R, forcing: F, c: &Checkpoint) -> Option<Self> {
+        Engine::resume_with_kernel(rule, Hard, forcing, c)
+    }
+}
+
+impl<R, F, const D: usize, K> Engine<R, F, D, K>
+where
+    R: CollisionRule<D>,
+    F: Forcing,
+    K: Kernel<D>,
+    Dim<D>: Geometry + ImpactSampler<D>,
+{
     pub fn checkpoint(&self) -> Checkpoint {
         let p = &self.particles;
         Checkpoint {
@@ -65,9 +80,9 @@ where
         }
     }
 
-    /// Rebuilds the replica a checkpoint was taken of; `None` if the checkpoint's
-    /// dimension or storage does not match this rule and forcing.
-    pub fn resume(rule: R, forcing: F, c: &Checkpoint) -> Option<Self> {
+    /// As [`Engine::resume`], with the collision kernel `kernel` (the one the
+    /// checkpointed run used: the checkpoint holds the state, not the model).
+    pub fn resume_with_kernel(rule: R, kernel: K, forcing: F, c: &Checkpoint) -> Option<Self> {
         let n = c.velocity.len() / D;
         let spin_len = <Dim<D> as Geometry>::spin_components(&Default::default()).len();
         let spins_ok = if R::HAS_SPIN { c.spin.len() == n * spin_len } else { c.spin.is_empty() };
@@ -75,7 +90,7 @@ where
         let pair_ok = c.pending.len() == super::LOOKAHEAD
             && c.pending.iter().all(|&(i, j)| (i as usize) < n && (j as usize) < n && i != j);
         let log_ok = c.restitution.is_some() == R::LOGS_RESTITUTION;
-        let tiers_ok = c.tiers.is_none() || super::is_tiered::<F>();
+        let tiers_ok = c.tiers.is_none() || super::is_tiered::<F, K, D>();
         if c.dimension != D || c.velocity.len() != n * D || n < 2 || !spins_ok || !clocks_ok || !pair_ok || !log_ok || !tiers_ok {
             return None;
         }
@@ -95,6 +110,7 @@ where
         }
         Some(Engine {
             rule,
+            kernel,
             forcing: forcing.at_scale(c.log_scale),
             physical_forcing: forcing,
             particles,

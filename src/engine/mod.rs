@@ -7,7 +7,9 @@
 //! where it pays, candidates come instead from speed tiers with tighter exact bounds
 //! per kind of pair ([`tiers`]).
 //!
-//! The engine is generic over the rule, the forcing and the dimension, and each
+//! The engine is generic over the rule, the forcing, the dimension and the collision
+//! kernel (`collision::kernel`: hard spheres by default, or the inelastic Maxwell
+//! model, whose candidates are all collisions at a constant rate), and each
 //! combination is compiled into its own loop; it stores only what they use
 //! (see [`Particles`]). It knows nothing of observables: those read it through
 //! [`Engine::snapshot`].
@@ -20,6 +22,7 @@ pub use checkpoint::Checkpoint;
 pub use restitution_log::RestitutionLog;
 pub use tiers::Tiers;
 
+use crate::collision::kernel::{Hard, Kernel};
 use crate::collision::{CollisionRule, Context};
 use crate::forcing::Forcing;
 use crate::geometry::{dot, Dim, Geometry, ImpactSampler};
@@ -135,11 +138,13 @@ pub struct EngineConfig {
 
 /// One replica: its particles, its own random stream and its clocks.
 #[derive(Clone, Debug)]
-pub struct Engine<R, F, const D: usize>
+pub struct Engine<R, F, const D: usize, K = Hard>
 where
     Dim<D>: Geometry,
 {
     rule: R,
+    /// The collision kernel (hard spheres unless said).
+    kernel: K,
     /// The forcing as the scene gives it.
     physical_forcing: F,
     /// The same forcing in the units of the stored velocities (`F::at_scale`).
@@ -195,9 +200,22 @@ where
     F: Forcing,
     Dim<D>: Geometry + ImpactSampler<D>,
 {
-    /// A replica started from a Maxwellian drawn from `rng`, shifted to zero total
-    /// momentum and scaled to exactly `initial_temperature`.
-    pub fn new(rule: R, forcing: F, config: EngineConfig, mut rng: Stream) -> Self {
+    /// A hard-sphere replica started from a Maxwellian drawn from `rng`, shifted to
+    /// zero total momentum and scaled to exactly `initial_temperature`.
+    pub fn new(rule: R, forcing: F, config: EngineConfig, rng: Stream) -> Self {
+        Engine::with_kernel(rule, Hard, forcing, config, rng)
+    }
+}
+
+impl<R, F, const D: usize, K> Engine<R, F, D, K>
+where
+    R: CollisionRule<D>,
+    F: Forcing,
+    K: Kernel<D>,
+    Dim<D>: Geometry + ImpactSampler<D>,
+{
+    /// As [`Engine::new`], with the collision kernel `kernel`.
+    pub fn with_kernel(rule: R, kernel: K, forcing: F, config: EngineConfig, mut rng: Stream) -> Self {
         assert!(config.particles >= 2 && config.particles <= u32::MAX as usize);
         let sd = config.initial_temperature.sqrt();
         let mut velocity: Vec<[f64; D]> = huge_page_vec((0..config.particles).map(|_| {
@@ -233,6 +251,7 @@ where
         }
         let mut engine = Engine {
             rule,
+            kernel,
             forcing: forcing.clone(),
             physical_forcing: forcing,
             particles,
@@ -312,6 +331,15 @@ where
         let n = self.particles.len();
         let scale = libm::exp(self.log_scale);
         let rate_per_gmax = 0.5 * n as f64 * self.density * <Dim<D> as Geometry>::BETA * scale;
+        // The Maxwell kernel's candidates are all collisions, at the constant rate Nν0/2.
+        let maxwell_wait = 2.0 / (n as f64 * self.kernel.frequency());
+        let wait = |bound: f64, tier_rates: Option<tiers::TierRates>| {
+            if K::MAXWELL {
+                maxwell_wait
+            } else {
+                1.0 / (rate_per_gmax * tier_rates.map_or(bound, |r| r.effective))
+            }
+        };
         let Engine { rule, forcing, particles, rng, time, last_sweep, g_max, pending, counters, sum_v2, restitution, tiers, .. } = self;
         let lazy = is_lazy(forcing);
         // Speed tiers (free cooling): the candidate rate and the acceptance scales
@@ -324,7 +352,7 @@ where
         let mut t = *time;
         let mut bound = *g_max;
         let mut bound2 = bound * bound;
-        let mut mean_wait = 1.0 / (rate_per_gmax * tier_rates.map_or(bound, |r| r.effective));
+        let mut mean_wait = wait(bound, tier_rates);
         let mut candidates = counters.candidates;
         let mut collisions = counters.collisions;
         // Continued in one chain across calls, so that chunking changes no bit.
@@ -356,7 +384,7 @@ where
                         if 4.0 * sweep.fastest > bound2 {
                             bound = 2.0 * sweep.fastest.sqrt();
                             bound2 = bound * bound;
-                            mean_wait = 1.0 / (rate_per_gmax * bound);
+                            mean_wait = wait(bound, None);
                             if sweep.fastest > RENORMALISE_SPEED2 {
                                 break;
                             }
@@ -407,7 +435,9 @@ where
             // The acceptance threshold on |g| (a uniform times the candidate's
             // bound), the bound's square, and which particles were fast.
             let (threshold, candidate_bound2, fast_before) = match (tiers.as_ref(), tier_rates.as_ref()) {
-                (Some(tiers), Some(r)) if is_tiered::<F>() => {
+                // Maxwell: no acceptance test, no bound to exceed.
+                _ if K::MAXWELL => (f64::NEG_INFINITY, f64::INFINITY, (false, false)),
+                (Some(tiers), Some(r)) if is_tiered::<F, K, D>() => {
                     let w = rng::uniform32(rng);
                     if w < r.p_fast {
                         // Kind B: a fast particle and a uniform partner (the pending
@@ -440,7 +470,7 @@ where
                 g[k] = vi[k] - vj[k];
             }
             let g2 = dot(&g, &g);
-            if threshold * threshold >= g2 {
+            if !K::MAXWELL && threshold * threshold >= g2 {
                 rejections += 1;
                 continue;
             }
@@ -459,10 +489,10 @@ where
                     }
                     bound = MAJORANT_SAFETY * g_norm;
                     bound2 = bound * bound;
-                    mean_wait = 1.0 / (rate_per_gmax * bound);
+                    mean_wait = wait(bound, None);
                 }
             }
-            let (sigma, g_normal) = Dim::<D>::impact(rng, &g, g_norm);
+            let (sigma, g_normal) = K::impact(rng, &g, g_norm);
             let context = Context { mean_square: if R::NEEDS_MEAN_SQUARE { *sum_v2 * inv_n } else { f64::NAN }, scale };
             let outcome = rule.collide(particles, i, j, &sigma, g_normal, &context, rng);
             if R::NEEDS_MEAN_SQUARE {
@@ -483,7 +513,7 @@ where
             let (speed2_i, speed2_j) = (dot(&particles.velocity[i], &particles.velocity[i]), dot(&particles.velocity[j], &particles.velocity[j]));
             let fastest = speed2_i.max(speed2_j);
             let mut rates_changed = false;
-            if let Some(tiers) = tiers.as_mut().filter(|_| is_tiered::<F>()) {
+            if let Some(tiers) = tiers.as_mut().filter(|_| is_tiered::<F, K, D>()) {
                 if (speed2_i > tiers.threshold2) != fast_before.0 {
                     rates_changed |= tiers.update(i, speed2_i);
                 }
@@ -502,7 +532,7 @@ where
                     untimed = 0;
                 }
                 tier_rates = tiers.as_ref().map(|t| t.rates(0.5 * bound, n));
-                mean_wait = 1.0 / (rate_per_gmax * tier_rates.map_or(bound, |r| r.effective));
+                mean_wait = wait(bound, tier_rates);
                 if fastest > RENORMALISE_SPEED2 {
                     // A gas heating without bound: return early so that `maintain`
                     // renormalises before anything overflows (where it stops is a
@@ -648,7 +678,7 @@ where
         }
         // A gas at rest (all speeds zero) still needs a positive rate.
         self.g_max = (2.0 * sums.max2.sqrt()).max(f64::MIN_POSITIVE);
-        if is_tiered::<F>() && self.tiers_allowed {
+        if is_tiered::<F, K, D>() && self.tiers_allowed {
             self.tiers = Tiers::build(&self.particles.velocity, 0.5 * self.g_max, self.tiers.take());
         }
     }
@@ -720,9 +750,13 @@ where
 }
 
 /// Whether the engine keeps speed tiers ([`tiers`]): only where velocities change in
-/// collisions alone, so that a particle's stored speed is its speed.
-fn is_tiered<F: Forcing>() -> bool {
-    !F::LAZY && !F::SWEPT
+/// collisions alone, so that a particle's stored speed is its speed, and candidates
+/// are accepted by |g| (not under the Maxwell kernel, which accepts every one).
+fn is_tiered<F: Forcing, K: Kernel<D>, const D: usize>() -> bool
+where
+    Dim<D>: Geometry + ImpactSampler<D>,
+{
+    !F::LAZY && !F::SWEPT && !K::MAXWELL
 }
 
 /// Whether this forcing is integrated lazily (particles carry update clocks).

@@ -3,6 +3,7 @@
 //! This module depends on nothing but maths: an expectation is never computed by
 //! the code it checks. Every function names its source.
 
+pub mod maxwell;
 pub mod quadrature;
 pub mod rough;
 pub mod sonine;
