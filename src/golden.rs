@@ -178,30 +178,45 @@ pub struct Comparison {
 /// Compares a report (run at the golden budget) with a golden file (exact) and
 /// with the scene's reference (χ² with Box's p-value; see the module comment).
 pub fn compare(report: &Report, golden: &Golden, reference: &Reference) -> Comparison {
-    use statrs::distribution::{Normal, StudentsT};
     let exact = Golden::of(report) == *golden;
     let terms = reference.terms(report);
     let n = reference.runs as f64;
-    let student = StudentsT::new(0.0, 1.0, n - 1.0).expect("runs ≥ 2");
-    let normal = Normal::new(0.0, 1.0).expect("the standard normal");
     // Each reference run's terms, standardised, for their correlation.
     let mut standard: Vec<Vec<f64>> = Vec::new();
     let (mut chi2, mut worst) = (0.0, (0.0, String::new()));
     for (what, x, values) in &terms {
         let (m, se) = mean_and_stderr(values);
         let s = se * n.sqrt();
-        let t = (x - m).abs() / (s * (1.0 + 1.0 / n).sqrt());
-        // To the normal deviate of the same upper tail, squared (χ²₁); where the
-        // tail underflows, t² itself (both are huge there).
-        let tail = student.sf(t);
-        let term = if tail > 0.0 { normal.inverse_cdf(tail).powi(2) } else { t * t };
+        let term = student_term((x - m).abs() / (s * (1.0 + 1.0 / n).sqrt()), n - 1.0);
         chi2 += term;
         if term > worst.0 {
             worst = (term, format!("{what}: {x:.6} against {m:.6} ± {s:.6}"));
         }
         standard.push(values.iter().map(|v| (v - m) / s).collect());
     }
-    let k = terms.len() as f64;
+    let (effective, p_value) = box_p_value(chi2, &standard);
+    Comparison { exact, chi2, dof: terms.len(), effective_dof: effective, p_value, worst: worst.1 }
+}
+
+/// A Student t with `dof` degrees of freedom carried to the normal deviate of the
+/// same upper tail, squared (a χ²₁ term); where the tail underflows, t² itself
+/// (both are huge there).
+pub fn student_term(t: f64, dof: f64) -> f64 {
+    use statrs::distribution::{Normal, StudentsT};
+    let tail = StudentsT::new(0.0, 1.0, dof).expect("dof > 0").sf(t.abs());
+    if tail > 0.0 {
+        Normal::new(0.0, 1.0).expect("the standard normal").inverse_cdf(tail).powi(2)
+    } else {
+        t * t
+    }
+}
+
+/// Box's law of a sum `chi2` of k correlated χ²₁ terms (see the module comment),
+/// the correlations estimated from `standard`: each term's n runs, standardised.
+/// Returns (h, the p-value of `chi2`).
+pub fn box_p_value(chi2: f64, standard: &[Vec<f64>]) -> (f64, f64) {
+    let k = standard.len() as f64;
+    let n = standard.first().map_or(0, Vec::len) as f64;
     // tr(C²) = Σ ρ_ab²: k on the diagonal, and each off-diagonal ρ̂² less its noise.
     let mut trace = k;
     for a in 0..standard.len() {
@@ -212,8 +227,8 @@ pub fn compare(report: &Report, golden: &Golden, reference: &Reference) -> Compa
     }
     let trace = trace.max(k);
     let (scale, effective) = (trace / k.max(1.0), k * k / trace);
-    let p_value = if terms.is_empty() { 1.0 } else { 1.0 - ChiSquared::new(effective).expect("h > 0").cdf(chi2 / scale) };
-    Comparison { exact, chi2, dof: terms.len(), effective_dof: effective, p_value, worst: worst.1 }
+    let p_value = if standard.is_empty() { 1.0 } else { 1.0 - ChiSquared::new(effective).expect("h > 0").cdf(chi2 / scale) };
+    (effective, p_value)
 }
 
 /// Whether `scene` (at the golden budget) is the scene the reference was made of,

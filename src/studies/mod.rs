@@ -1,9 +1,10 @@
-//! The studies behind `granular report thermostat|rrc|rough|extreme|coverage`: the analytic
+//! The studies behind `granular report thermostat|rrc|rough|extreme|coverage|exact`: the analytic
 //! checks of the test suite at larger budgets, each written up as one Markdown
 //! report with SVG figures in the top-level `verification/reports/` (which also
 //! holds the claims audit's). The scene builders here are also what the tests use.
 
 pub mod coverage;
+pub mod exact;
 pub mod extreme;
 pub mod figures;
 pub mod lab;
@@ -17,7 +18,7 @@ use lab::{Halt, Lab};
 use std::path::Path;
 
 /// The studies `granular report` writes, by name.
-pub const STUDIES: [&str; 5] = ["thermostat", "rrc", "rough", "extreme", "coverage"];
+pub const STUDIES: [&str; 6] = ["thermostat", "rrc", "rough", "extreme", "coverage", "exact"];
 
 /// Runs study `which` (one of [`STUDIES`]) through `lab` and writes its report into
 /// `out`; returns the report's file name.
@@ -28,6 +29,7 @@ pub fn write_report(which: &str, lab: &mut Lab, budget: Budget, out: &Path) -> R
         "rough" => rough::write_report(lab, budget, out).map(|_| "rough.md"),
         "extreme" => extreme::write_report(lab, budget, out).map(|_| "extreme.md"),
         "coverage" => coverage::write_report(lab, budget, out).map(|_| "coverage.md"),
+        "exact" => exact::write_report(lab, budget, out).map(|_| "exact.md"),
         _ => Err(Halt::Failed(format!("unknown report `{which}`: one of {}", STUDIES.join(", ")))),
     }
 }
