@@ -53,12 +53,12 @@ impl Check {
     /// One line: PASS/FAIL, the numbers, z.
     pub fn line(&self) -> String {
         format!(
-            "{} {}: measured {:.6} ± {:.6}, exact {:.6}, z = {:+.2} (tolerance {K}σ, no allowance)",
+            "{} {}: measured {} ± {}, exact {}, z = {:+.2} (tolerance {K}σ, no allowance)",
             if self.passes() { "PASS" } else { "FAIL" },
             self.name,
-            self.measured,
-            self.stderr,
-            self.exact,
+            number(self.measured),
+            number(self.stderr),
+            number(self.exact),
             self.z()
         )
     }
@@ -429,7 +429,7 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
         let seconds: f64 = family(k).iter().map(|r| r.wall_seconds).sum();
         let _ = writeln!(md, "| {name} | {} | {:.4} ± {:.4} | {} | {:.1} | {:.1} | {:.2e} | {:.2} | {seconds:.1} |", family(k)[0].particles, t.scale.0, t.scale.1, t.bins, t.chi2, t.effective, t.p_value, t.worst);
     }
-    let _ = writeln!(md, "\nThe white-noise histogram agrees with the exact law as it stands. The cooling state's agrees in shape, but each snapshot is normalised by its own N-particle T, and with ⟨c⁴⟩ = ∞ that T is dominated by a few fast particles: most snapshots have a T below the mean and the pooled histogram is wider by the factor s, which falls from {:.4} at N = {} to {:.4} at N = {} (a power N^(−{:.2}); N^(−1/3) is the scale of a sum's fluctuations under a c⁻⁴ tail). The exact law is the N → ∞ limit of the shape and of s alike.\n", hcs_small.scale.0, family(4)[0].particles, hcs.scale.0, family(0)[0].particles, libm::log((hcs_small.scale.0 - 1.0) / (hcs.scale.0 - 1.0)) / libm::log(10.0));
+    let _ = writeln!(md, "\nThe white-noise histogram agrees with the exact law as it stands. The cooling state's agrees in shape, but each snapshot is normalised by its own N-particle T, and with ⟨c⁴⟩ = ∞ that T is dominated by a few fast particles: most snapshots have a T below the mean and the pooled histogram is wider by the factor s, which falls from {:.4} at N = {} to {:.4} at N = {} (s − 1 ∝ N^(−{:.2}) between the two; the law of this correction is not derived here). The exact law is the N → ∞ limit of the shape and of s alike.\n", hcs_small.scale.0, family(4)[0].particles, hcs.scale.0, family(0)[0].particles, libm::log((hcs_small.scale.0 - 1.0) / (hcs.scale.0 - 1.0)) / libm::log(10.0));
     for (file, title, t) in [("exact-hcs-1d.svg", "cooling state, d = 1, α = 0.5", &hcs), ("exact-white-noise-1d.svg", "white noise, d = 1, α = 0.5", &heated)] {
         let measured = Series {
             label: "DSMC".into(),
@@ -445,7 +445,7 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
 
     // Tails.
     let _ = writeln!(md, "\n## Tails\n");
-    let _ = writeln!(md, "The cooling state's tail c⁻⁴: the Hill estimate at each threshold (the pooled runs' first report, its own error) against the exact Hill functional of the exact density at that threshold; the white-noise tail e^(−a|c|), a = √8/√(1−α²): the log-ratio of two tail windows against the same functional of the exact bins.\n");
+    let _ = writeln!(md, "The cooling state's tail c⁻⁴: the Hill estimate at each threshold with ≥ 1000 values above it (four of the runs, each with its own error) against the exact Hill functional of the exact density at that threshold; the white-noise tail e^(−a|c|), a = √8/√(1−α²): the log-ratio of two tail windows against the same functional of the exact bins.\n");
     let _ = writeln!(md, "| check | measured ± error | exact | z | wall s |\n|---|---|---|---|---|");
     let mut tail_checks = Vec::new();
     for r in family(0).iter().take(4) {
@@ -497,6 +497,15 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
 
 fn table_rows(md: &mut String, checks: &[Check]) {
     for c in checks {
-        let _ = writeln!(md, "| {} | {:.6} ± {:.6} | {:.6} | {:+.2} | {:.1} |", c.name, c.measured, c.stderr, c.exact, c.z(), c.seconds);
+        let _ = writeln!(md, "| {} | {} ± {} | {} | {:+.2} | {:.1} |", c.name.replace('|', "\\|"), number(c.measured), number(c.stderr), number(c.exact), c.z(), c.seconds);
+    }
+}
+
+/// Six decimals, or six significant digits for small values.
+fn number(x: f64) -> String {
+    if x != 0.0 && x.abs() < 1e-3 {
+        format!("{x:.6e}")
+    } else {
+        format!("{x:.6}")
     }
 }
