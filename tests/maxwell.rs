@@ -63,7 +63,7 @@ fn cooling_moments() {
     }
 }
 
-/// Free cooling in time: E[T_K/T_K0] = q^ΔK, the elapsed time ΔK/Λ and the decay
+/// Free cooling in time: E[T̄_(k+1)/T̄_k] = q^m per interval, its time m/Λ and the decay
 /// rate −Λ ln q, in d = 1, 2, 3 (12 independent runs each).
 #[test]
 fn cooling_law_in_time() {

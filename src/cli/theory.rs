@@ -23,7 +23,7 @@ pub fn execute(a: TheoryArgs) -> Result<(), InputError> {
     for (k, v, note) in &p {
         println!("{k:<22} {v:>14.6e}  {note}");
     }
-    if s.dimension == 1 {
+    if s.dimension == 1 && s.collision.maxwell_frequency().is_none() {
         println!("note: in d = 1 the first Sonine approximation is poor (PHYSICS.md §6): a2 is indicative only; a2_second_sonine is not");
     }
     Ok(())

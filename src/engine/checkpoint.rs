@@ -3,7 +3,7 @@
 //! seed, stream and word position), and the digest that identifies it.
 
 use super::{Counters, Engine, Particles, RestitutionLog};
-use crate::collision::kernel::{Hard, Kernel};
+use crate::collision::kernel::Kernel;
 use crate::collision::CollisionRule;
 use crate::forcing::Forcing;
 use crate::geometry::{Dim, Geometry, ImpactSampler};
@@ -36,19 +36,6 @@ pub struct Checkpoint {
     /// The speed tiers (free cooling only).
     #[serde(default)]
     pub tiers: Option<super::Tiers>,
-}
-
-impl<R, F, const D: usize> Engine<R, F, D>
-where
-    R: CollisionRule<D>,
-    F: Forcing,
-    Dim<D>: Geometry + ImpactSampler<D>,
-{
-    /// Rebuilds the hard-sphere replica a checkpoint was taken of; `None` if the
-    /// checkpoint's dimension or storage does not match this rule and forcing.
-    pub fn resume(rule: R, forcing: F, c: &Checkpoint) -> Option<Self> {
-        Engine::resume_with_kernel(rule, Hard, forcing, c)
-    }
 }
 
 impl<R, F, const D: usize, K> Engine<R, F, D, K>

@@ -205,6 +205,12 @@ where
     pub fn new(rule: R, forcing: F, config: EngineConfig, rng: Stream) -> Self {
         Engine::with_kernel(rule, Hard, forcing, config, rng)
     }
+
+    /// Rebuilds the hard-sphere replica a checkpoint was taken of; `None` if the
+    /// checkpoint's dimension or storage does not match this rule and forcing.
+    pub fn resume(rule: R, forcing: F, c: &Checkpoint) -> Option<Self> {
+        Engine::resume_with_kernel(rule, Hard, forcing, c)
+    }
 }
 
 impl<R, F, const D: usize, K> Engine<R, F, D, K>

@@ -104,38 +104,45 @@ pub fn moment_checks(report: &Report, alpha: f64) -> Vec<Check> {
 }
 
 /// The free-cooling law of N particles from independent runs (one per report, the
-/// same scene but the seed): T at the last snapshot over T at the first, against
-/// q^ΔK, q = 1 − (1−α²)/(d(N−1)) (exact for E[T_K/T_K0]); the elapsed time against
-/// ΔK/Λ, Λ = Nν0/2 (exact: Gamma(ΔK)/Λ); and the decay rate in time,
-/// −ln(mean ratio)/mean time, against −Λ ln q (E[T(t)] = T0 e^(−Λ(1−q)t) at fixed t;
-/// the snapshots are at fixed collision counts). Errors from the runs' scatter.
+/// same scene but the seed), interval by interval: between snapshots m collisions
+/// apart, the replica-mean T̄ obeys E[T̄_(k+1)/T̄_k | the state at k] = q^m exactly,
+/// q = 1 − (1−α²)/(d(N−1)), so the ratios less q^m are martingale differences
+/// (uncorrelated: their mean's error is s/√n, no τ_int), and each interval's elapsed
+/// time is the mean of the replicas' Gamma(m)/Λ, Λ = Nν0/2, independent of the
+/// velocities. Checked: the mean ratio against q^m, the mean time against m/Λ, and
+/// the decay rate in time −ln(mean ratio)/(mean time) against −Λ ln q (at fixed t,
+/// E[T(t)] = T0 e^(−Λ(1−q)t); the snapshots are at fixed collision counts, whence
+/// −Λ ln q rather than Λ(1 − q)).
 pub fn cooling_law(reports: &[Report], alpha: f64) -> Vec<Check> {
     let r0 = &reports[0];
     let (d, n) = (r0.dimension, r0.particles);
     let nf = n as f64;
     let x = (1.0 - alpha * alpha) / (d as f64 * (nf - 1.0));
     let scene = &r0.scene;
-    let collisions = (scene.snapshot_target(scene.sampling.samples) - scene.snapshot_target(0)) as f64;
+    let m = (scene.snapshot_target(1) - scene.snapshot_target(0)) as f64;
     let rate = 0.5 * nf; // Λ at ν0 = 1
     let seconds: f64 = reports.iter().map(|r| r.wall_seconds).sum();
-    let mut ratios = Vec::new();
-    let mut times = Vec::new();
+    let (mut ratios, mut times) = (Vec::new(), Vec::new());
     for r in reports {
         let tr = r.trajectory.as_ref().expect("free cooling has a trajectory");
-        let last = tr.time.len() - 1;
-        ratios.push(libm::exp(tr.ln_temperature[last] - tr.ln_temperature[0]));
-        times.push(tr.time[last] - tr.time[0]);
+        for k in 1..tr.time.len() {
+            let (a, b) = (tr.temperature[k - 1], tr.temperature[k]);
+            if a.is_normal() && b.is_normal() {
+                ratios.push(b / a);
+                times.push(tr.time[k] - tr.time[k - 1]);
+            }
+        }
     }
     let (ratio, ratio_se) = mean_and_stderr(&ratios);
     let (time, time_se) = mean_and_stderr(&times);
-    let q_power = libm::exp(collisions * libm::log1p(-x));
-    let label = |what: &str| format!("{what}, d = {d}, α = {alpha}, free cooling, N = {n}, {} runs, ΔK = {collisions:.0}", reports.len());
+    let q_power = libm::exp(m * libm::log1p(-x));
+    let label = |what: &str| format!("{what}, d = {d}, α = {alpha}, free cooling, N = {n}, {} runs × {} intervals of m = {m:.0} collisions", reports.len(), ratios.len() / reports.len());
     let decay = -libm::log(ratio) / time;
     // Delta method: ratio and time are independent (the waits do not depend on the velocities).
     let decay_se = decay * ((ratio_se / (ratio * libm::log(ratio))).powi(2) + (time_se / time).powi(2)).sqrt();
     vec![
-        Check { name: label("E[T_K/T_K0] against q^ΔK"), measured: ratio, stderr: ratio_se, exact: q_power, seconds },
-        Check { name: label("elapsed time against ΔK/Λ"), measured: time, stderr: time_se, exact: collisions / rate, seconds },
+        Check { name: label("E[T̄_(k+1)/T̄_k] against q^m"), measured: ratio, stderr: ratio_se, exact: q_power, seconds },
+        Check { name: label("interval time against m/Λ"), measured: time, stderr: time_se, exact: m / rate, seconds },
         Check { name: label("decay rate −d ln T/dt against −Λ ln q"), measured: decay, stderr: decay_se, exact: -rate * libm::log1p(-x), seconds },
     ]
 }
@@ -314,13 +321,10 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
     for (k, &(d, alpha)) in COOLING_ALPHAS.iter().enumerate() {
         scenes.push(scene(d, alpha, false, z.n, z.replicas, z.samples, 1.0, 40.0, 200 + k as u64));
     }
-    // The size of the neglected O(1/N): the same white-noise case at N = 2000, and
-    // the 2D cooling state at α = 0.3 (⟨c⁶⟩ infinite) at two N.
+    // The size of the neglected O(1/N): the same white-noise case at N = 2000.
     let small = 2_000;
     scenes.push(scene(2, 0.5, true, small, z.replicas, 5 * z.samples, 1.0, 20.0, 150));
-    scenes.push(scene(2, 0.3, false, small, z.replicas, 5 * z.samples, 1.0, 40.0, 250));
-    scenes.push(scene(2, 0.3, false, z.n, z.replicas, z.samples, 1.0, 40.0, 251));
-    let moment_count = scenes.len() - 3;
+    let moment_count = scenes.len() - 1;
     // Independent runs: the 1D cooling state (α = 0.5) and white noise (α = 0.5),
     // and free cooling in 2D and 3D for the law in time.
     // The 1D cooling state's far tail fills slowly (moments near the diverging order
@@ -350,7 +354,7 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
     lab.ready_to_write()?;
     std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
     let (moment_reports, rest) = reports.split_at(moment_count);
-    let (size_reports, rest) = rest.split_at(3);
+    let (size_reports, rest) = rest.split_at(1);
     let family = |k: usize| &rest[k * z.runs..(k + 1) * z.runs];
 
     let mut md = String::new();
@@ -384,7 +388,7 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
 
     // The cooling law in time.
     let _ = writeln!(md, "## Free cooling in time\n");
-    let _ = writeln!(md, "With ν0 = 1 each pair collides at rate 1/(N−1), so E[T] after K collisions is T_K0·q^(K−K0), q = 1 − (1−α²)/(d(N−1)), and the K collisions take Gamma(K)/Λ, Λ = N/2: in time, E[T(t)] = T0 exp(−Λ(1−q)t), the model's Haff law (exponential, where hard spheres' is a power law). {} independent runs of N = {} (2 replicas each) per case; errors from their scatter.\n", z.runs, z.runs_n);
+    let _ = writeln!(md, "With ν0 = 1 each pair collides at rate 1/(N−1), so E[T] after K collisions is T_K0·q^(K−K0), q = 1 − (1−α²)/(d(N−1)), and the K collisions take Gamma(K)/Λ, Λ = N/2: in time, E[T(t)] = T0 exp(−Λ(1−q)t), the model's Haff law (exponential, where hard spheres' is a power law). {} independent runs of N = {} (2 replicas each) per case, every interval of one collision per particle a term: the ratios less q^m are martingale differences, so the error of their mean is their scatter over √n.\n", z.runs, z.runs_n);
     let _ = writeln!(md, "| check | measured ± error | exact | z | wall s |\n|---|---|---|---|---|");
     for (k, alpha) in [(0usize, 0.5), (2, 0.3), (3, 0.8)] {
         let checks = cooling_law(family(k), alpha);
@@ -481,13 +485,12 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
         "White noise, d = 2, α = 0.5: a2 = {:.6} ± {:.6} at N = {small} and {:.6} ± {:.6} at N = {}, exact {exact:.6} (N → ∞): a2 − exact ≈ b/N with b = {slope:.2} ± {:.2}, so at N = {} the neglected correction is {:.1e}, {:.2} of the error there.\n",
         a_small.mean, a_small.stderr, a_large.mean, a_large.stderr, z.n, a_small.stderr * small as f64, z.n, slope / z.n as f64, (slope / z.n as f64).abs() / a_large.stderr
     );
-    let hcs_exact = Model::new(2, 0.3).a2(State::Cooling).expect("finite");
+    let root = Model::new(2, 0.3).cooling_tail_root().unwrap_or(f64::NAN);
     let _ = writeln!(
         md,
-        "Cooling state, d = 2, α = 0.3 (s* = {:.3}: ⟨c⁴⟩ finite, ⟨c⁶⟩ and ⟨c⁸⟩ infinite): a2 = {:.4} ± {:.4} (error not meaningful) at N = {small}, {:.4} ± {:.4} at N = {}, exact {hcs_exact:.4}. The measured a2 stays below the exact value and approaches it as N grows (the tail beyond the largest of N velocities is missing: ∝ N^(2/s* − 1) = N^{:.2}); with ⟨c⁸⟩ infinite its time average has no standard error, so no check is made there.\n",
-        Model::new(2, 0.3).cooling_tail_root().unwrap_or(f64::NAN),
-        at(&size_reports[1]).mean, at(&size_reports[1]).stderr, at(&size_reports[2]).mean, at(&size_reports[2]).stderr, z.n,
-        2.0 / Model::new(2, 0.3).cooling_tail_root().unwrap_or(f64::NAN) - 1.0
+        "Cooling state, d = 2, α = 0.3: s* = {root:.3}, so ⟨c⁴⟩ is finite (exact a2 = {:.4}) but ⟨c⁶⟩ and ⟨c⁸⟩ are not: a2's time average has no standard error, and `granular run` reports it as not measured, with that reason. A finite-N gas lacks the tail beyond its fastest particle, which carries a share ∝ N^(2/s* − 1) = N^({:.2}) of ⟨c⁴⟩: no check is possible there at any affordable N.\n",
+        Model::new(2, 0.3).a2(State::Cooling).unwrap_or(f64::NAN),
+        2.0 / root - 1.0
     );
 
     let failed = all.iter().filter(|c| !c.passes()).count();
