@@ -81,16 +81,14 @@ fn cooling_law_in_time() {
 fn one_dimensional_distributions() {
     let mut hcs = exact::scene(1, 0.5, false, 5_000, 2, 200, 1.0, exact::HCS_WARMUP, 600);
     let mut heated = exact::scene(1, 0.5, true, 5_000, 2, 200, 1.0, 20.0, 700);
-    for s in [&mut hcs, &mut heated] {
-        s.sampling.bins = 48;
-        s.sampling.c_max = 6.0;
-    }
+    (hcs.sampling.bins, hcs.sampling.c_max) = (48, 6.0);
+    (heated.sampling.bins, heated.sampling.c_max) = (48, 6.0);
     let hcs_runs = independent(&hcs, 12);
     let heated_runs = independent(&heated, 12);
     let density = one_d::HeatedDensity::new(0.5);
     for (name, t) in [
-        ("cooling state (shape: scale fitted)", exact::histogram_test(&hcs_runs, &one_d::cooling_integral, 20, true)),
-        ("white noise", exact::histogram_test(&heated_runs, &|lo, hi| density.integral(lo, hi), 20, false)),
+        ("cooling state (shape: scale fitted)", exact::histogram_test(&hcs_runs, &one_d::cooling_integral, 20, true, 6.0)),
+        ("white noise", exact::histogram_test(&heated_runs, &|lo, hi| density.integral(lo, hi), 20, false, 6.0)),
     ] {
         println!("{} 1D {name}, α = 0.5, {}: scale {:.4} ± {:.4}, χ² = {:.1} over {} bins (Box's dof {:.1}), p = {:.4}, largest bin |z| = {:.2}", if t.p_value > 1e-3 { "PASS" } else { "FAIL" }, exact::MODEL, t.scale.0, t.scale.1, t.chi2, t.bins, t.effective, t.p_value, t.worst);
         assert!(t.p_value > 1e-3 && t.bins >= 20);

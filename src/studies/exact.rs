@@ -167,7 +167,8 @@ pub struct HistogramTest {
 /// The c_x histograms of independent runs against `exact(lo, hi)` (the exact
 /// probability of a bin): each bin with at least `min_count` counts in every run is
 /// a term t = (mean − exact)/(s/√n), Student t with n − 1 dof, carried to χ²₁; the
-/// sum's law is Box's, its correlations those of the runs.
+/// sum's law is Box's, its correlations those of the runs. Only bins within
+/// |c_x| ≤ `within` enter.
 ///
 /// With `fit_scale` the exact law is compared up to its scale, P(c/s)/s with s
 /// fitted (least squares of the terms, then each run's own s for its error): the
@@ -175,10 +176,12 @@ pub struct HistogramTest {
 /// the N-particle T of a law with ⟨c⁴⟩ = ∞ widens the histogram by a factor that
 /// vanishes only slowly with N (the report measures it). The p-value then counts
 /// one degree of freedom too many (conservative).
-pub fn histogram_test(reports: &[Report], exact: &dyn Fn(f64, f64) -> f64, min_count: u64, fit_scale: bool) -> HistogramTest {
+pub fn histogram_test(reports: &[Report], exact: &dyn Fn(f64, f64) -> f64, min_count: u64, fit_scale: bool, within: f64) -> HistogramTest {
     let h0 = &reports[0].histograms["c_x"];
     let n = reports.len() as f64;
-    let bins: Vec<usize> = (0..h0.density.len()).filter(|&k| reports.iter().all(|r| r.histograms["c_x"].counts[k] >= min_count)).collect();
+    let bins: Vec<usize> = (0..h0.density.len())
+        .filter(|&k| h0.edges[k].abs().max(h0.edges[k + 1].abs()) <= within + 1e-9 && reports.iter().all(|r| r.histograms["c_x"].counts[k] >= min_count))
+        .collect();
     let scaled = |s: f64, k: usize| exact(h0.edges[k] / s, h0.edges[k + 1] / s) / (h0.edges[k + 1] - h0.edges[k]);
     // The scale minimising Σ((m − e(s))/σ)² over `runs` (golden section on [0.8, 1.25]).
     let fit = |runs: &[&Report]| -> f64 {
@@ -334,8 +337,10 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
         (0..z.runs as u64)
             .map(|k| {
                 let mut s = scene(d, alpha, heated, n, 2, samples, 1.0, warmup, seed + k);
-                s.sampling.bins = 48;
-                s.sampling.c_max = 6.0;
+                // The cooling state's c⁻⁴ tail is resolved far out: twice the range.
+                let wide = d == 1 && !heated;
+                s.sampling.bins = if wide { 96 } else { 48 };
+                s.sampling.c_max = if wide { 12.0 } else { 6.0 };
                 s
             })
             .collect()
@@ -423,18 +428,27 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
     // Histograms.
     let _ = writeln!(md, "## The 1D velocity distributions\n");
     let _ = writeln!(md, "P(c_x), c_x = v/√(2T_snapshot), from {} independent runs of N = {} (2 replicas, 400 snapshots each, after 200 (cooling state) or 40 collisions per particle) against the exact bin integrals: the cooling state 2√2/(π(1 + 2c²)²) (Baldassarri, Marconi & Puglisi 2002) and the white-noise state of Ben-Naim & Krapivsky's product, inverted as in Santos & Ernst (2003) (`theory::maxwell::one_d`, to about 1e-14). Every bin with ≥ 20 counts in each run is a term; the χ² of the mean against the exact values has Box's law for the bins' correlations (their common normalisation by T).\n", z.runs, z.runs_n);
-    let hcs = histogram_test(family(0), &one_d::cooling_integral, 20, true);
-    let hcs_small = histogram_test(family(4), &one_d::cooling_integral, 20, true);
+    let hcs = histogram_test(family(0), &one_d::cooling_integral, 20, true, 6.0);
+    let hcs_small = histogram_test(family(4), &one_d::cooling_integral, 20, true, 6.0);
+    let hcs_wide = histogram_test(family(0), &one_d::cooling_integral, 20, true, 12.0);
     let heated_density = one_d::HeatedDensity::new(0.5);
-    let heated = histogram_test(family(1), &|lo, hi| heated_density.integral(lo, hi), 20, false);
-    let unscaled = histogram_test(family(0), &one_d::cooling_integral, 20, false);
+    let heated = histogram_test(family(1), &|lo, hi| heated_density.integral(lo, hi), 20, false, 6.0);
+    let unscaled = histogram_test(family(0), &one_d::cooling_integral, 20, false, 6.0);
+    let _ = writeln!(md, "A histogram passes at p > 10⁻³.\n");
     let _ = writeln!(md, "| state | N | scale s of P(c/s)/s | bins | χ² | Box's dof | p-value | largest bin \\|z\\| | wall s |\n|---|---|---|---|---|---|---|---|---|");
-    for (name, t, k) in [("cooling state, α = 0.5, shape (s fitted)", &hcs, 0), ("cooling state, α = 0.5, shape (s fitted)", &hcs_small, 4), ("cooling state, α = 0.5, s = 1", &unscaled, 0), ("white noise, α = 0.5, s = 1", &heated, 1)] {
+    for (name, t, k) in [
+        ("cooling state, α = 0.5, shape (s fitted), \\|c_x\\| ≤ 6", &hcs, 0),
+        ("cooling state, α = 0.5, shape (s fitted), \\|c_x\\| ≤ 6", &hcs_small, 4),
+        ("cooling state, α = 0.5, shape (s fitted), \\|c_x\\| ≤ 12", &hcs_wide, 0),
+        ("cooling state, α = 0.5, s = 1, \\|c_x\\| ≤ 6", &unscaled, 0),
+        ("white noise, α = 0.5, s = 1", &heated, 1),
+    ] {
         let seconds: f64 = family(k).iter().map(|r| r.wall_seconds).sum();
         let _ = writeln!(md, "| {name} | {} | {:.4} ± {:.4} | {} | {:.1} | {:.1} | {:.2e} | {:.2} | {seconds:.1} |", family(k)[0].particles, t.scale.0, t.scale.1, t.bins, t.chi2, t.effective, t.p_value, t.worst);
     }
-    let _ = writeln!(md, "\nThe white-noise histogram agrees with the exact law as it stands. The cooling state's agrees in shape, but each snapshot is normalised by its own N-particle T, and with ⟨c⁴⟩ = ∞ that T is dominated by a few fast particles: most snapshots have a T below the mean and the pooled histogram is wider by the factor s, which falls from {:.4} at N = {} to {:.4} at N = {} (s − 1 ∝ N^(−{:.2}) between the two; the law of this correction is not derived here). The exact law is the N → ∞ limit of the shape and of s alike.\n", hcs_small.scale.0, family(4)[0].particles, hcs.scale.0, family(0)[0].particles, libm::log((hcs_small.scale.0 - 1.0) / (hcs.scale.0 - 1.0)) / libm::log(10.0));
+    let _ = writeln!(md, "\nThe white-noise histogram agrees with the exact law as it stands. The cooling state's agrees in shape, but each snapshot is normalised by its own N-particle T, and with ⟨c⁴⟩ = ∞ that T is dominated by a few fast particles: most snapshots have a T below the mean and the pooled histogram is wider by the factor s, which falls from {:.4} at N = {} to {:.4} at N = {} (s − 1 ∝ N^(−{:.2}) between the two; the law of this correction is not derived here). The exact law is the N → ∞ limit of the shape and of s alike. Beyond |c_x| ≈ 8 the measured tail falls a few per cent below the exact one (the figure; the Hill estimates above 12 and 16 of the next section): that part of the c⁻⁴ tail fills slowest (the moments of order near 3 relax at λ_s − sλ_1 → 0), and over |c_x| ≤ 12 the shape test fails at this warm-up. It is reported, not asserted.\n", hcs_small.scale.0, family(4)[0].particles, hcs.scale.0, family(0)[0].particles, libm::log((hcs_small.scale.0 - 1.0) / (hcs.scale.0 - 1.0)) / libm::log(10.0));
     for (file, title, t) in [("exact-hcs-1d.svg", "cooling state, d = 1, α = 0.5", &hcs), ("exact-white-noise-1d.svg", "white noise, d = 1, α = 0.5", &heated)] {
+        let curve = if t.scale.0 == 1.0 { "exact".to_string() } else { format!("exact shape P(c/s)/s, s = {:.4}", t.scale.0) };
         let measured = Series {
             label: "DSMC".into(),
             points: t.points.iter().map(|p| (p.0, libm::log10(p.1))).collect(),
@@ -442,7 +456,7 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
             line: false,
             color: PALETTE[0],
         };
-        let exact = Series::line("exact", t.points.iter().map(|p| (p.0, libm::log10(p.3))).collect(), PALETTE[1]);
+        let exact = Series::line(curve, t.points.iter().map(|p| (p.0, libm::log10(p.3))).collect(), PALETTE[1]);
         plot(&out.join(file), &format!("P(c_x), {title}\n{MODEL}, to the deepest bin with ≥ 20 counts in every run"), "c_x = v_x/√(2T)", "log10 P(c_x)", &[measured, exact])?;
         let _ = writeln!(md, "\n![{title}]({file})");
     }
@@ -494,7 +508,7 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
     );
 
     let failed = all.iter().filter(|c| !c.passes()).count();
-    let _ = writeln!(md, "\n## Summary\n\n{} checks, {failed} outside {K}σ; histograms: p = {:.3} (cooling state), {:.3} (white noise). Total wall time: {:.0} s on {} threads.", all.len(), hcs.p_value, heated.p_value, lab.seconds() - start, rayon::current_num_threads());
+    let _ = writeln!(md, "\n## Summary\n\n{} checks, {failed} outside {K}σ; histograms within |c_x| ≤ 6: p = {:.3} (cooling state, shape), {:.3} (white noise). Total wall time: {:.0} s on {} threads.", all.len(), hcs.p_value, heated.p_value, lab.seconds() - start, rayon::current_num_threads());
     Ok(crate::output::write_atomic(&out.join("exact.md"), md.as_bytes()).map_err(|e| format!("{}: {e}", out.display()))?)
 }
 
