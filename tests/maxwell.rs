@@ -2,8 +2,8 @@
 //! no allowance: every check is |measured − exact| ≤ 4σ, σ from the replicas'
 //! series (moments) or from independent runs (cooling law, histograms). The
 //! finite-N corrections of T_st and of the cooling law are derived and included;
-//! the moments' O(1/N) (|b| ≈ 2, verification/reports/exact.md) is below 0.1σ at
-//! the N used here. The checks are those of `granular report exact`
+//! the moments' O(1/N) (b = −2.6 ± 1.6, verification/reports/exact.md) is about 0.1σ
+//! at the N used here. The checks are those of `granular report exact`
 //! (`studies::exact`) at a small budget. Printed: PASS/FAIL, measured ± error,
 //! exact, z.
 

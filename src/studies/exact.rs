@@ -367,7 +367,7 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
     let _ = writeln!(md, "Regenerate with `cargo run --release -- report exact --budget {} --out {}`.\n", budget.name(), out.display());
     let _ = writeln!(
         md,
-        "Model: the {MODEL} (`collision::kernel`, `theory::maxwell`). Its homogeneous Boltzmann equation closes moment by moment, so each value below is exact: every check is |measured − exact| ≤ {K}σ with no allowance. The finite-N corrections of the temperature and of the cooling law are derived and included; those of the moments (O(1/N)) are not, and the last section measures them: at the N used they are below a tenth of the error.\n"
+        "Model: the {MODEL} (`collision::kernel`, `theory::maxwell`). Its homogeneous Boltzmann equation closes moment by moment, so each value below is exact: every check is |measured − exact| ≤ {K}σ with no allowance. The finite-N corrections of the temperature and of the cooling law are derived and included; those of the moments (O(1/N)) are not, and the section on finite N measures them: at the N used they are about a tenth of the error.\n"
     );
     let mut all: Vec<Check> = Vec::new();
 
