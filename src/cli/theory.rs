@@ -30,7 +30,7 @@ pub fn execute(a: TheoryArgs) -> Result<(), InputError> {
     for (k, why) in &p.absent {
         println!("{k:<22} {:>14}  {why}", "absent");
     }
-    if s.dimension == 1 && p.valid.iter().any(|(k, _, _)| *k == "a2") {
+    if s.dimension == 1 && s.collision.maxwell_frequency().is_none() && p.valid.iter().any(|(k, _, _)| *k == "a2") {
         println!("note: in d = 1 the first Sonine approximation is poor (PHYSICS.md §6): a2 is indicative only; a2_second_sonine is not");
     }
     Ok(())
