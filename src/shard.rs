@@ -519,6 +519,17 @@ impl Merged {
     /// ran, and returns each one's outcome (its report and, if a replica stopped
     /// early, the stop one process reports), in order.
     pub fn outcomes(self, scenes: &[Scene]) -> Result<Vec<run::Outcome>, InputError> {
+        self.check_scenes(scenes)?;
+        scenes
+            .par_iter()
+            .zip(self.states.into_par_iter())
+            .zip(self.wall_seconds.into_par_iter())
+            .map(|((scene, results), wall)| run::report_from_results(scene, results, wall))
+            .collect()
+    }
+
+    /// Whether the parts ran exactly `scenes` (the job's inputs, as they are now).
+    pub fn check_scenes(&self, scenes: &[Scene]) -> Result<(), InputError> {
         let keys: Vec<SceneKey> = scenes.iter().map(SceneKey::of).collect();
         if keys != self.scenes {
             let k = keys.iter().zip(&self.scenes).position(|(a, b)| a != b).unwrap_or(keys.len().min(self.scenes.len()));
@@ -532,12 +543,7 @@ impl Merged {
                 ),
             ));
         }
-        scenes
-            .par_iter()
-            .zip(self.states.into_par_iter())
-            .zip(self.wall_seconds.into_par_iter())
-            .map(|((scene, results), wall)| run::report_from_results(scene, results, wall))
-            .collect()
+        Ok(())
     }
 
     /// As [`Merged::outcomes`], each as `run::try_run` gives it: the report, or the

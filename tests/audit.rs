@@ -48,8 +48,7 @@ sweep = { key = "collision.alpha", values = [0.6, 0.8, 0.9] }
 measure = { kind = "observable", name = "kurtosis" }
 criterion = { below = 1.0 }
 why = "test"
-quick = []
-full = ["sampling.samples=60"]
+first = ["sampling.samples=600"]
 
 [[check]]
 what = "crossing"
@@ -58,8 +57,7 @@ sweep = { key = "collision.alpha", values = [0.6, 0.8, 0.9] }
 measure = { kind = "crossing", observable = "kurtosis" }
 criterion = { inside = [0.0, 1.0], k = 2 }
 why = "test"
-quick = []
-full = []
+first = []
 "#;
 
 const PLANNED: &str = r#"
@@ -73,8 +71,7 @@ what = "exponent"
 measure = { kind = "exponent", range = [1e-5, 0.5] }
 criterion = { inside = [1.9, 2.1] }
 why = "test"
-quick = []
-full = []
+first = []
 [check.scene]
 dimension = 2
 particles = 100
@@ -206,7 +203,8 @@ fn bad_claim_files_exit_2_with_a_clear_message() {
         (replace("name = \"kurtosis\"", "name = \"power_law_exponent\""), "check[0].measure", "not an observable"),
         (replace("scene = \"scenes/scene.toml\"", "scene = \"missing.toml\""), "check[0].scene", "cannot read the scene file"),
         (replace("id = \"small\"", "id = \"Small Claim\""), "bad.toml: id", "lower-case"),
-        (replace("quick = []", "quick = [\"forcing.strength=-1\"]"), "forcing.strength", "bad.toml"),
+        (replace("first = []", "first = [\"forcing.strength=-1\"]"), "forcing.strength", "bad.toml"),
+        (replace("first = []", "first = []\nstages = 11"), "check[1].stages", "1 to 10"),
         (replace("values = [0.6, 0.8, 0.9] }\nmeasure = { kind = \"crossing\"", "values = [0.6, 0.8] }\nmeasure = { kind = \"crossing\""), "check[1].sweep", "at least 3"),
         (replace("values = [0.6, 0.8, 0.9]", "values = [0.6, nan, 0.9]"), "check[0].sweep.values", "finite"),
         (replace("values = [0.6, 0.8, 0.9]", "values = [0.6, 0.6, 0.9]"), "check[0].sweep.values", "distinct"),
@@ -313,8 +311,7 @@ scene = "scenes/scene.toml"
 measure = { kind = "observable", name = "kurtosis" }
 criterion = { below = 1.0 }
 why = "test"
-quick = []
-full = []
+first = []
 
 [[check]]
 readings = ["strict"]
@@ -323,8 +320,7 @@ scene = "scenes/scene.toml"
 measure = { kind = "observable", name = "kurtosis" }
 criterion = { below = -1.0 }
 why = "test"
-quick = []
-full = []
+first = []
 "#;
     let agree = claim.replace("criterion = { below = -1.0 }", "criterion = { below = 2.0 }").replace("id = \"read\"", "id = \"agree\"");
     let dir = claims_dir("readings", &[("r.toml", claim), ("s.toml", &agree)]);
@@ -379,8 +375,7 @@ scene = "scenes/scene.toml"
 measure = { kind = "observable", name = "kurtosis" }
 criterion = { above = 10.0 }
 why = "test"
-quick = []
-full = []
+first = []
 
 [[check]]
 what = "kurtosis below 10"
@@ -388,8 +383,7 @@ scene = "scenes/scene.toml"
 measure = { kind = "observable", name = "kurtosis" }
 criterion = { below = 10.0 }
 why = "test"
-quick = []
-full = []
+first = []
 
 [[check]]
 what = "an exponent over a range no run reaches"
@@ -397,8 +391,7 @@ scene = "scenes/scene.toml"
 measure = { kind = "exponent", range = [1e-12, 0.5] }
 criterion = { inside = [1.0, 3.0] }
 why = "test"
-quick = []
-full = []
+first = []
 "#;
     let dir = claims_dir("control", &[("c.toml", claim)]);
     let o = granular(&["audit", "--json", "--claims", dir.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()]);

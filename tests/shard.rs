@@ -73,9 +73,14 @@ fn sharded_audit_sweep_and_converge_merge_to_the_single_process_results() {
             .map(|c| {
                 let mut c = c.clone();
                 c["wall_seconds"] = 0.into();
+                c["decided_after_seconds"] = 0.into();
                 for k in c["checks"].as_array_mut().unwrap() {
+                    k["decided_after_seconds"] = 0.into();
                     for r in k["runs"].as_array_mut().unwrap() {
                         r["wall_seconds"] = 0.into();
+                    }
+                    for s in k["stages"].as_array_mut().unwrap() {
+                        s["seconds"] = 0.into();
                     }
                 }
                 c

@@ -80,9 +80,13 @@ pub struct CheckSpec {
     pub criterion: Criterion,
     /// Why this criterion says what the paper says, with the numbers' sources.
     pub why: String,
-    /// Budget overrides (particles, replicas, sampling) of the quick and full audits.
-    pub quick: Vec<String>,
-    pub full: Vec<String>,
+    /// Overrides (particles, replicas, sampling) of the first stage; stage s runs
+    /// 2^(s−1) times its replicas ([`super::stages`]).
+    pub first: Vec<String>,
+    /// The number of stages of the full budget (default [`super::stages::FULL_STAGES`];
+    /// the quick budget stops at [`super::stages::QUICK_STAGES`] or here, if fewer).
+    #[serde(default)]
+    pub stages: Option<usize>,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -132,6 +136,10 @@ pub struct CheckPlan {
     /// The reading overrides applied to its scenes.
     pub set: Vec<String>,
     pub plan: Plan,
+    /// The stages this budget may run, and the looks the rule pays for (the full
+    /// budget's stages, whatever the budget: [`super::stages`]).
+    pub cap: usize,
+    pub looks: usize,
 }
 
 /// A reading and the judged checks (indices into `Claim::checks`) it consists of.
@@ -229,6 +237,9 @@ pub fn load(file: &Path, budget: Budget) -> Result<Claim, InputError> {
         check.criterion.validate().map_err(|(k, m)| bad(&key(if k.is_empty() { "criterion".into() } else { format!("criterion.{k}") }.as_str()), m))?;
         let values: &[f64] = check.sweep.as_ref().map_or(&[], |s| &s.values);
         check.measure.validate(values, check.baseline.is_some()).map_err(|(k, m)| bad(&key(k), m))?;
+        if let Some(n) = check.stages.filter(|n| !(1..=super::stages::MOST_STAGES).contains(n)) {
+            return Err(bad(&key("stages"), format!("{n}: a check runs 1 to {} stages", super::stages::MOST_STAGES)));
+        }
         if let Some(s) = &check.sweep {
             if s.values.is_empty() {
                 return Err(bad(&key("sweep.values"), "a sweep needs at least one value".into()));
@@ -251,15 +262,17 @@ pub fn load(file: &Path, budget: Budget) -> Result<Claim, InputError> {
                     return Err(bad(&key("sweep.key"), format!("reading `{}` sets `{o}`, which this check sweeps", r.name)));
                 }
             }
-            let own = check.set.iter().chain(check.baseline.iter().flat_map(|b| &b.set)).chain(&check.quick).chain(&check.full);
+            let own = check.set.iter().chain(check.baseline.iter().flat_map(|b| &b.set)).chain(&check.first);
             if let Some(o) = own.map(key_of).find(|k| r.set.iter().any(|x| key_of(x) == *k)) {
-                return Err(bad(&key("set"), format!("reading `{}` sets `{o}`, which this check (its set, baseline or budgets) sets too", r.name)));
+                return Err(bad(&key("set"), format!("reading `{}` sets `{o}`, which this check (its set, baseline or first stage) sets too", r.name)));
             }
             match checks.iter_mut().find(|c| c.spec == i && c.set == r.set) {
                 Some(c) => c.readings.push(r.name.clone()),
                 None => {
-                    let plan = plan(check, i, &r.set, budget, base, &source)?;
-                    checks.push(CheckPlan { spec: i, readings: vec![r.name.clone()], set: r.set.clone(), plan });
+                    let plan = plan(check, i, &r.set, base, &source)?;
+                    let looks = check.stages.unwrap_or(super::stages::FULL_STAGES);
+                    let cap = super::stages::cap(budget, looks);
+                    checks.push(CheckPlan { spec: i, readings: vec![r.name.clone()], set: r.set.clone(), plan, cap, looks });
                 }
             }
         }
@@ -314,13 +327,11 @@ fn reading_specs(spec: &ClaimSpec) -> Result<Vec<ReadingSpec>, (String, String)>
     Ok(readings)
 }
 
-/// The scenes of one check: the scene with its overrides, the reading's, the budget's, then each
-/// sweep value and its seed offset; then the baseline, seeded after the sweep.
-fn plan(check: &CheckSpec, i: usize, reading_set: &[String], budget: Budget, base: &Path, source: &str) -> Result<Plan, InputError> {
-    let budget_overrides = match budget {
-        Budget::Quick => &check.quick,
-        Budget::Full => &check.full,
-    };
+/// The scenes of one check at its first stage: the scene with its overrides, the
+/// reading's, the first stage's, then each sweep value and its seed offset; then the
+/// baseline, seeded after the sweep.
+fn plan(check: &CheckSpec, i: usize, reading_set: &[String], base: &Path, source: &str) -> Result<Plan, InputError> {
+    let budget_overrides = &check.first;
     let (table, scene_source, scene_base) = scene_table(&check.scene, &format!("check[{i}].scene"), base, source)?;
     let mut table = table;
     for o in check.set.iter().chain(reading_set).chain(budget_overrides) {

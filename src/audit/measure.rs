@@ -14,8 +14,9 @@ use crate::report::Report;
 use crate::scene::Scene;
 use serde::{Deserialize, Serialize};
 
-/// A sweep's (values, means, standard errors), sorted by value.
-type Columns = (Vec<f64>, Vec<f64>, Vec<f64>);
+/// A sweep's (values, means, standard errors), sorted by value, and the fewest
+/// degrees of freedom of their errors.
+type Columns = (Vec<f64>, Vec<f64>, Vec<f64>, f64);
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
@@ -230,6 +231,7 @@ impl Measure {
         };
         let series = |name: &str| -> Result<Columns, Value> {
             let mut v: Vec<(f64, f64, f64)> = Vec::new();
+            let mut dof = f64::INFINITY;
             for (label, x, r) in runs {
                 let Some(e) = r.and_then(|r| r.observables.get(name)) else {
                     return Err(Value::missing("sweep", &format!("{label}: the run failed or has no {name}")));
@@ -250,9 +252,10 @@ impl Measure {
                     }
                 }
                 v.push((x.expect("sweep measures have a sweep"), e.mean, e.stderr));
+                dof = dof.min(dof_of(e.dof));
             }
             v.sort_by(|a, b| a.0.total_cmp(&b.0));
-            Ok((v.iter().map(|p| p.0).collect(), v.iter().map(|p| p.1).collect(), v.iter().map(|p| p.2).collect()))
+            Ok((v.iter().map(|p| p.0).collect(), v.iter().map(|p| p.1).collect(), v.iter().map(|p| p.2).collect(), dof))
         };
         match self {
             Measure::Observable { name } => per_run(&|r| {
@@ -269,7 +272,7 @@ impl Measure {
                 // The fit must reach within a decade of the range it was asked for.
                 let caveat = (deepest > 10.0 * lo)
                     .then(|| format!("the histogram is precise only down to P/P(0) = {deepest:.1e}, not near {lo:e}: run longer"));
-                Some(Value { label: String::new(), mean: e.mean, stderr: e.stderr, detail: format!("{bins} bins, down to P/P(0) = {deepest:.1e}"), caveat })
+                Some(Value { label: String::new(), mean: e.mean, stderr: e.stderr, dof: dof_of(e.dof), detail: format!("{bins} bins, down to P/P(0) = {deepest:.1e}"), caveat })
             }),
             Measure::CentralExcess => per_run(&|r| {
                 let e = crate::observe::tails::central_excess(r.histograms.get("c_x")?, CENTRAL)?;
@@ -280,7 +283,7 @@ impl Measure {
                 h.exponent.mean.is_finite().then(|| Value { detail: format!("{} values above", h.count), ..Value::of_estimate(h.exponent.mean, &h.exponent) })
             }),
             Measure::Crossing { observable, level, fit } => {
-                let (x, y, s) = match series(observable) {
+                let (x, y, s, points_dof) = match series(observable) {
                     Ok(v) => v,
                     Err(e) => return vec![e],
                 };
@@ -303,11 +306,12 @@ impl Measure {
                 } else {
                     misfit(chi2, dof)
                 };
-                vec![Value { label: "sweep".into(), mean: root, stderr: err, detail: format!("χ² = {chi2:.1} for {dof} dof"), caveat }]
+                vec![Value { label: "sweep".into(), mean: root, stderr: err, dof: points_dof, detail: format!("χ² = {chi2:.1} for {dof} dof"), caveat }]
             }
             Measure::Extrapolated { of } => {
                 let values = of.evaluate(runs);
                 let mut points: Vec<(f64, f64, f64)> = Vec::new();
+                let mut dof = f64::INFINITY;
                 for ((label, x, _), v) in runs.iter().zip(&values) {
                     if let Some(why) = &v.caveat {
                         return vec![Value::missing("sweep → 0", &format!("{label}: {why}"))];
@@ -316,6 +320,7 @@ impl Measure {
                         return vec![Value::missing("sweep → 0", &format!("{label}: no value with an error bar"))];
                     }
                     points.push((x.expect("sweep measures have a sweep"), v.mean, v.stderr));
+                    dof = dof.min(v.dof);
                 }
                 points.sort_by(|a, b| a.0.total_cmp(&b.0));
                 let (x, y, s): (Vec<f64>, Vec<f64>, Vec<f64>) =
@@ -326,12 +331,13 @@ impl Measure {
                     label: "sweep → 0".into(),
                     mean: f.c0,
                     stderr: f.var_c0.sqrt(),
+                    dof,
                     detail: format!("slope {:.3} ± {:.3}; χ² = {:.1} for {} dof; {}", f.c1, f.var_c1.sqrt(), f.chi2, f.dof, points.join(", ")),
                     caveat: misfit(f.chi2, f.dof),
                 }]
             }
             Measure::SmallestStep { observable } => {
-                let (x, y, s) = match series(observable) {
+                let (x, y, s, dof) = match series(observable) {
                     Ok(v) => v,
                     Err(e) => return vec![e],
                 };
@@ -341,6 +347,7 @@ impl Measure {
                         label: format!("{} → {}", x[k - 1], x[k]),
                         mean: y[k] - y[k - 1],
                         stderr: (s[k] * s[k] + s[k - 1] * s[k - 1]).sqrt(),
+                        dof: welch_dof(s[k], dof, s[k - 1], dof),
                         detail: format!("{:.5} → {:.5}", y[k - 1], y[k]),
                         caveat: None,
                     })
@@ -362,6 +369,7 @@ impl Measure {
                         label: v.label,
                         mean: v.mean - base.mean,
                         stderr: (v.stderr * v.stderr + base.stderr * base.stderr).sqrt(),
+                        dof: welch_dof(v.stderr, v.dof, base.stderr, base.dof),
                         detail: format!("{:.5} against {:.5}", v.mean, base.mean),
                         caveat: v.caveat.or_else(|| base.caveat.clone()),
                     })
@@ -386,6 +394,29 @@ fn misfit(chi2: f64, dof: usize) -> Option<String> {
     (p < MISFIT_P).then(|| format!("the fitted curve does not describe the points (χ² = {chi2:.1} for {dof} dof, p = {p:.1e}): narrow the sweep or fit a higher order"))
 }
 
+/// The degrees of freedom an estimate's error is judged with: its own, or, where
+/// it has none (a functional of a histogram without its series), the fewest
+/// `observe::stats::MIN_DOF` that a reliable error has.
+fn dof_of(dof: f64) -> f64 {
+    if dof.is_nan() {
+        crate::observe::stats::MIN_DOF
+    } else {
+        dof
+    }
+}
+
+/// Welch–Satterthwaite degrees of freedom of the error of a difference of two
+/// independent estimates (Welch 1947): (s1² + s2²)² / (s1⁴/ν1 + s2⁴/ν2).
+fn welch_dof(s1: f64, nu1: f64, s2: f64, nu2: f64) -> f64 {
+    let (a, b) = (s1 * s1, s2 * s2);
+    let denominator = a * a / nu1 + b * b / nu2;
+    if denominator > 0.0 {
+        (a + b) * (a + b) / denominator
+    } else {
+        nu1.min(nu2)
+    }
+}
+
 /// The χ² p-value below which a sweep's fit is rejected (`misfit`).
 pub const MISFIT_P: f64 = 1e-3;
 
@@ -402,6 +433,9 @@ pub struct Value {
     pub label: String,
     pub mean: f64,
     pub stderr: f64,
+    /// Degrees of freedom of `stderr` (infinite for an exact value): the
+    /// criterion's k is taken as a Student-t quantile of them.
+    pub dof: f64,
     pub detail: String,
     /// Why the value cannot decide the check (its verdict is then inconclusive):
     /// the fit range was not reached, the crossing was extrapolated, the error may
@@ -412,14 +446,14 @@ pub struct Value {
 
 impl Value {
     fn missing(label: &str, why: &str) -> Self {
-        Value { label: label.into(), mean: f64::NAN, stderr: f64::NAN, detail: String::new(), caveat: Some(why.into()) }
+        Value { label: label.into(), mean: f64::NAN, stderr: f64::NAN, dof: f64::NAN, detail: String::new(), caveat: Some(why.into()) }
     }
 
     /// `mean` with the error of the estimate `e`; an error that may be
     /// underestimated (short run) cannot decide.
     fn of_estimate(mean: f64, e: &crate::observe::Estimate) -> Self {
         let caveat = (!e.reliable).then(|| "the error may be underestimated (short run against τ_int): run longer".to_string());
-        Value { label: String::new(), mean, stderr: e.stderr, detail: String::new(), caveat }
+        Value { label: String::new(), mean, stderr: e.stderr, dof: dof_of(e.dof), detail: String::new(), caveat }
     }
 }
 
@@ -558,6 +592,32 @@ impl Criterion {
         } else {
             format!("{bound} at {}σ", self.k)
         }
+    }
+
+    /// As [`Criterion::judge`], each of `looks` looks at the k that pays for them,
+    /// as a Student-t quantile of the error's `dof` ([`super::stages::per_look_k`]).
+    pub fn judge_looks(&self, mean: f64, stderr: f64, dof: f64, looks: usize) -> (Verdict, f64) {
+        Criterion { k: super::stages::per_look_k(self.k, looks, dof), ..self.clone() }.judge(mean, stderr)
+    }
+
+    /// As [`Criterion::describe`], with the k each of `looks` looks is judged at.
+    pub fn describe_looks(&self, looks: usize) -> String {
+        if looks <= 1 {
+            return self.describe();
+        }
+        format!("{} ({looks} looks: {:.2}σ at ∞ dof)", self.describe(), super::stages::per_look_k(self.k, looks, f64::INFINITY))
+    }
+
+    /// The signed distance of `mean` from the boundary it must clear (None when the
+    /// criterion has two boundaries and `mean` lies between them on the wrong
+    /// side of neither: the nearest one counts).
+    pub fn gap(&self, mean: f64) -> Option<f64> {
+        if !mean.is_finite() {
+            return None;
+        }
+        let ([lo, hi], _) = self.interval();
+        let d = [lo, hi].iter().filter(|b| b.is_finite()).map(|b| mean - b).min_by(|a, b| a.abs().total_cmp(&b.abs()));
+        d
     }
 
     /// The verdict for a measured value, and the slack: how far the confidence

@@ -1,7 +1,9 @@
 //! The claims audit: each published claim of PHYSICS.md §7 is a file in
 //! verification/claims/ ([`claim`]) naming its scenes, what to measure and the
-//! criterion ([`measure`]); [`run`] runs every scene once, in parallel, and decides
-//! each claim; [`document`] writes the report, its JSON and its figures.
+//! criterion ([`measure`]); [`run`] runs the checks in sequential [`stages`] of
+//! growing budget (every scene of a stage in parallel) until each is decided or at
+//! its cap, and decides each claim; [`document`] writes the report, its JSON and its
+//! figures.
 //!
 //! The audit drives scenes only through the public [`crate::run::try_run`], as a
 //! user's program would.
@@ -9,9 +11,10 @@
 pub mod claim;
 pub mod document;
 pub mod measure;
+pub mod stages;
 
-use crate::error::InputError;
 use crate::report::Report;
+use crate::run::ReplicaResult;
 use crate::scene::Scene;
 use crate::studies::Budget;
 use claim::{Claim, Plan};
@@ -28,6 +31,13 @@ pub struct Audit {
     /// Elapsed time of the whole audit.
     pub wall_seconds: f64,
     pub threads: usize,
+    /// The wall-time cap (`--max-seconds`), if one was given, and whether it
+    /// stopped checks before their cap.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_seconds: Option<f64>,
+    pub stopped_by_clock: bool,
+    /// The rule that pays for the repeated looks ([`stages`]).
+    pub looks_rule: String,
     pub claims: Vec<ClaimResult>,
 }
 
@@ -50,9 +60,14 @@ pub struct ClaimResult {
     pub criterion: String,
     /// Which check and point the deciding value is ("check 2, collision.alpha = 0.7").
     pub deciding: String,
-    /// Sum of the wall times of the runs the claim uses (runs shared by claims
-    /// count in each; they run in parallel, so the sum exceeds the elapsed time).
+    /// Sum of the wall times of the replicas the claim's verdict uses (runs shared
+    /// by claims count in each; they run in parallel, so the sum exceeds the
+    /// elapsed time).
     pub wall_seconds: f64,
+    /// Time to verdict: the audit's elapsed seconds when the claim's last check
+    /// was decided (or reached its cap), and that check's stage.
+    pub decided_after_seconds: f64,
+    pub stages: usize,
     /// The verdict under each model the claim's words admit.
     pub readings: Vec<ReadingResult>,
     pub checks: Vec<CheckResult>,
@@ -95,6 +110,17 @@ pub struct CheckResult {
     pub missing_model: Option<String>,
     pub values: Vec<JudgedValue>,
     pub runs: Vec<RunSummary>,
+    /// Every stage it ran, the last one deciding (or the cap, or the clock).
+    pub stages: Vec<stages::Stage>,
+    /// The stages this budget allows, and the looks the rule pays for.
+    pub cap: usize,
+    pub looks: usize,
+    /// Why a check is still undecided after its last stage: the interval at the cap
+    /// and the budget its error suggests, or the clock.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub undecided: Option<String>,
+    /// The audit's elapsed seconds when this check was decided (or stopped).
+    pub decided_after_seconds: f64,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -121,25 +147,15 @@ pub struct RunSummary {
     pub warnings: Vec<String>,
 }
 
-/// The report (or the reason the run failed) of every distinct scene, in the
-/// order first requested.
-pub struct Runs {
-    pub reports: Vec<Result<Report, String>>,
-}
 
-impl Runs {
-    pub fn report(&self, k: usize) -> Option<&Report> {
-        self.reports[k].as_ref().ok()
-    }
-}
-
-/// Total collisions per particle of every replica of `scenes` (for a progress bar).
+/// Total collisions per particle of every replica of the first stage (for a
+/// progress bar).
 pub fn work(claims: &[Claim]) -> f64 {
     distinct_scenes(claims).0.iter().map(|s| s.replicas as f64 * s.collisions_per_particle()).sum()
 }
 
-/// The distinct scenes of the claims, and for each claim, check and sweep point
-/// the index of its scene.
+/// The distinct scenes of the claims at their first stage, and for each claim,
+/// check and sweep point the index of its scene.
 fn distinct_scenes(claims: &[Claim]) -> (Vec<Scene>, Vec<Vec<Vec<usize>>>) {
     let mut scenes: Vec<Scene> = Vec::new();
     let mut keys: Vec<String> = Vec::new();
@@ -166,104 +182,360 @@ fn distinct_scenes(claims: &[Claim]) -> (Vec<Scene>, Vec<Vec<Vec<usize>>>) {
     (scenes, index)
 }
 
-/// Runs every distinct scene of the claims once (in parallel; each run's result
-/// does not depend on the thread count) and decides every claim.
-pub fn run(claims: &[Claim], budget: Budget, claims_dir: &str, progress: crate::run::Progress<'_>) -> (Audit, Runs) {
-    let start = Instant::now();
-    let reports: Vec<Result<Report, String>> =
-        scenes(claims).par_iter().map(|s| crate::run::try_run(s, progress).map_err(|e: InputError| e.to_string())).collect();
-    let runs = Runs { reports };
-    (judge(claims, budget, claims_dir, &runs, start.elapsed().as_secs_f64()), runs)
-}
-
-/// The distinct scenes of the claims, in the order first requested: the audit's
-/// runs (and a sharded audit's, `shard.rs`).
+/// The distinct scenes of the claims with the replicas of their last possible
+/// stage, in the order first requested: what a sharded audit runs (`shard.rs`),
+/// every stage at once; its merge then takes the stages from them as one process
+/// would ([`Source::Stored`]), so the verdicts, values and stages are the same.
 pub fn scenes(claims: &[Claim]) -> Vec<Scene> {
-    distinct_scenes(claims).0
+    let (mut scenes, index) = distinct_scenes(claims);
+    let mut last = vec![1; scenes.len()];
+    for (c, ids) in claims.iter().zip(&index) {
+        for (plan, ids) in c.checks.iter().zip(ids) {
+            for &id in ids {
+                last[id] = last[id].max(plan.cap);
+            }
+        }
+    }
+    for (s, stage) in scenes.iter_mut().zip(last) {
+        s.replicas = stages::replicas(s.replicas, stage);
+    }
+    scenes
 }
 
-/// Decides every claim from the runs of [`scenes`] (in that order), however they
-/// were run; `wall_seconds` is the audit's elapsed time.
-pub fn judge(claims: &[Claim], budget: Budget, claims_dir: &str, runs: &Runs, wall_seconds: f64) -> Audit {
-    let (_, index) = distinct_scenes(claims);
-    Audit {
-        budget,
-        claims_dir: claims_dir.to_string(),
-        wall_seconds,
-        threads: rayon::current_num_threads(),
-        claims: claims.iter().zip(&index).map(|(c, ids)| decide(c, ids, runs)).collect(),
+/// The report (or the reason the run failed) of every run a check was judged on:
+/// one per scene and stage, indexed by `RunSummary::run`.
+pub struct Runs {
+    pub reports: Vec<Result<Report, String>>,
+}
+
+impl Runs {
+    pub fn report(&self, k: usize) -> Option<&Report> {
+        self.reports[k].as_ref().ok()
     }
 }
 
-fn decide(claim: &Claim, ids: &[Vec<usize>], runs: &Runs) -> ClaimResult {
-    let mut checks = Vec::new();
-    for (check, ids) in claim.checks.iter().zip(ids) {
-        let spec = &claim.spec.checks[check.spec];
-        let base = CheckResult {
-            what: spec.what.clone(),
-            why: spec.why.clone(),
-            readings: check.readings.clone(),
-            reading_set: check.set.clone(),
-            model: String::new(),
-            measure: spec.measure.describe(),
-            criterion: spec.criterion.describe(),
-            criterion_spec: spec.criterion.clone(),
-            verdict: Verdict::NotImplemented,
-            control: spec.control,
-            missing_model: None,
-            values: Vec::new(),
-            runs: Vec::new(),
-        };
-        let points = match &check.plan {
-            Plan::Runs(points) => points,
-            Plan::NotImplemented(model) => {
-                checks.push(CheckResult { missing_model: Some(model.clone()), ..base });
-                continue;
+/// Where the replicas of a stage come from.
+pub enum Source<'a> {
+    /// Run them here (every replica of the round in parallel), telling `progress`
+    /// the collisions per particle done.
+    Here(crate::run::Progress<'a>),
+    /// A sharded audit's merged results: each scene of [`scenes`], every replica
+    /// (in replica order) and their summed wall seconds.
+    Stored(&'a [(Vec<ReplicaResult>, f64)]),
+}
+
+/// One round: the scenes (by index into the first-stage scenes) to extend, each to
+/// `replicas`, from the replicas it has.
+struct Extension {
+    scene: usize,
+    from: usize,
+    to: usize,
+}
+
+impl Source<'_> {
+    /// The new replicas of each extension and the wall seconds they took (summed
+    /// over replicas), or why the scene cannot run.
+    fn fetch(&self, first: &[Scene], round: &[Extension]) -> Vec<Result<(Vec<ReplicaResult>, f64), String>> {
+        match self {
+            Source::Here(progress) => {
+                let units: Vec<(usize, usize)> = round.iter().enumerate().flat_map(|(k, e)| (e.from..e.to).map(move |r| (k, r))).collect();
+                let done: Vec<(usize, Result<ReplicaResult, String>, f64)> = units
+                    .par_iter()
+                    .map(|&(k, r)| {
+                        let scene = Scene { replicas: round[k].to, ..first[round[k].scene].clone() };
+                        let start = Instant::now();
+                        let result = crate::run::run_replicas(&scene, &[r], *progress).map(|mut v| v.remove(0)).map_err(|e| e.to_string());
+                        (k, result, start.elapsed().as_secs_f64())
+                    })
+                    .collect();
+                let mut out: Vec<Result<(Vec<ReplicaResult>, f64), String>> = round.iter().map(|_| Ok((Vec::new(), 0.0))).collect();
+                for (k, result, seconds) in done {
+                    out[k] = match (std::mem::replace(&mut out[k], Ok((Vec::new(), 0.0))), result) {
+                        (Ok((mut v, t)), Ok(r)) => {
+                            v.push(r);
+                            Ok((v, t + seconds))
+                        }
+                        (Err(e), _) | (_, Err(e)) => Err(e),
+                    };
+                }
+                out
             }
-        };
-        let inputs: Vec<(String, Option<f64>, Option<&Report>)> =
-            points.iter().zip(ids).map(|(p, &id)| (p.label.clone(), p.value, runs.report(id))).collect();
-        let values: Vec<JudgedValue> = spec
-            .measure
-            .evaluate(&inputs)
-            .into_iter()
-            .map(|value| {
-                let (verdict, slack) = spec.criterion.judge(value.mean, value.stderr);
-                // A value with a caveat (range not reached, extrapolated, error in
-                // doubt) cannot decide.
-                let verdict = if value.caveat.is_some() { Verdict::Inconclusive } else { verdict };
-                JudgedValue { value, verdict, slack }
-            })
+            Source::Stored(stored) => round
+                .iter()
+                .map(|e| {
+                    let (results, wall) = &stored[e.scene];
+                    if results.len() < e.to {
+                        return Err(format!("the merged parts hold {} replicas of this scene, not {}", results.len(), e.to));
+                    }
+                    let share = (e.to - e.from) as f64 / results.len() as f64;
+                    Ok((results[e.from..e.to].to_vec(), wall * share))
+                })
+                .collect(),
+        }
+    }
+}
+
+/// What the audit may spend: `max_seconds` caps its elapsed time (checks still
+/// undecided then are inconclusive, saying so); `on_round(message, work)` is told
+/// each round before it runs (the claims and stage in flight, and the collisions
+/// per particle it will take).
+pub struct Limits<'a> {
+    pub max_seconds: Option<f64>,
+    pub on_round: &'a (dyn Fn(&str, f64) + Sync),
+}
+
+/// Runs the claims in stages, in one process, and decides every claim (results do
+/// not depend on the thread count).
+pub fn run(claims: &[Claim], budget: Budget, claims_dir: &str, progress: crate::run::Progress<'_>) -> (Audit, Runs) {
+    run_staged(claims, budget, claims_dir, &Source::Here(progress), &Limits { max_seconds: None, on_round: &|_, _| {} })
+}
+
+/// One check's progress through its stages.
+struct Open {
+    /// Its judgement at the last stage run.
+    last: Option<CheckResult>,
+    stages: Vec<stages::Stage>,
+    done: bool,
+}
+
+/// Runs every check in stages from `source` (see [`stages`]) and decides every
+/// claim. Round s runs stage s of every check still undecided whose cap allows it;
+/// the plan of each round depends only on the claim files, the budget and the
+/// verdicts of earlier rounds (and on the clock, when `max_seconds` is given).
+pub fn run_staged(claims: &[Claim], budget: Budget, claims_dir: &str, source: &Source<'_>, limits: &Limits<'_>) -> (Audit, Runs) {
+    let start = Instant::now();
+    let (first, index) = distinct_scenes(claims);
+    let mut have: Vec<Vec<ReplicaResult>> = vec![Vec::new(); first.len()];
+    let mut seconds = vec![0.0; first.len()];
+    let mut failed: Vec<Option<String>> = vec![None; first.len()];
+    let mut runs = Runs { reports: Vec::new() };
+    let mut open: Vec<Vec<Open>> = claims.iter().map(|c| c.checks.iter().map(|_| Open { last: None, stages: Vec::new(), done: false }).collect()).collect();
+    let mut stopped_by_clock = false;
+    for stage in 1..=stages::MOST_STAGES {
+        let live: Vec<(usize, usize)> = (0..claims.len())
+            .flat_map(|c| (0..claims[c].checks.len()).map(move |i| (c, i)))
+            .filter(|&(c, i)| !open[c][i].done && stage <= claims[c].checks[i].cap)
             .collect();
-        let summaries = points
-            .iter()
-            .zip(ids)
-            .map(|(claim::Point { label, scene, .. }, &id)| {
-                let (collisions, wall_seconds, digest, warnings) = match &runs.reports[id] {
-                    Ok(r) => (r.collisions, r.wall_seconds, r.digest.clone(), r.diagnostics.warnings.clone()),
-                    Err(e) => (0, 0.0, String::new(), vec![format!("the run failed: {e}")]),
-                };
-                RunSummary {
-                    label: label.clone(),
-                    run: id,
-                    particles: scene.particles,
-                    replicas: scene.replicas,
-                    samples: scene.sampling.samples,
-                    collisions,
-                    wall_seconds,
-                    digest,
-                    warnings,
+        if live.is_empty() {
+            break;
+        }
+        if limits.max_seconds.is_some_and(|m| start.elapsed().as_secs_f64() > m) {
+            stopped_by_clock = true;
+            break;
+        }
+        let mut target = vec![0usize; first.len()];
+        for &(c, i) in &live {
+            for &id in &index[c][i] {
+                target[id] = target[id].max(stages::replicas(first[id].replicas, stage));
+            }
+        }
+        let round: Vec<Extension> =
+            (0..first.len()).filter(|&id| failed[id].is_none() && target[id] > have[id].len()).map(|id| Extension { scene: id, from: have[id].len(), to: target[id] }).collect();
+        let work: f64 = round.iter().map(|e| (e.to - e.from) as f64 * first[e.scene].collisions_per_particle()).sum();
+        let mut names: Vec<&str> = live.iter().map(|&(c, _)| claims[c].spec.id.as_str()).collect();
+        names.dedup();
+        (limits.on_round)(&format!("stage {stage}: {}", names.join(", ")), work);
+        for (e, got) in round.iter().zip(source.fetch(&first, &round)) {
+            match got {
+                Ok((results, t)) => {
+                    have[e.scene].extend(results);
+                    seconds[e.scene] += t;
+                }
+                Err(why) => failed[e.scene] = Some(why),
+            }
+        }
+        // This stage's report of every scene a live check reads.
+        let mut run_of = vec![usize::MAX; first.len()];
+        let wanted: Vec<usize> = (0..first.len()).filter(|&id| target[id] > 0).collect();
+        let reports: Vec<Result<Report, String>> = wanted
+            .par_iter()
+            .map(|&id| {
+                if let Some(why) = &failed[id] {
+                    return Err(why.clone());
+                }
+                let scene = Scene { replicas: target[id], ..first[id].clone() };
+                match crate::run::report_from_results(&scene, have[id][..target[id]].to_vec(), seconds_of(&have[id][..target[id]], &have[id], seconds[id])) {
+                    Ok(o) => match (o.stopped, o.report) {
+                        (Some(e), _) => Err(e.to_string()),
+                        (None, Some(r)) => Ok(r),
+                        (None, None) => Err("the run left no report".into()),
+                    },
+                    Err(e) => Err(e.to_string()),
                 }
             })
             .collect();
-        let verdict = Verdict::all(values.iter().map(|v| v.verdict));
-        let model = points.first().map(|p| describe_model(&p.scene)).unwrap_or_default();
-        checks.push(CheckResult { verdict, values, runs: summaries, model, ..base });
+        for (id, r) in wanted.into_iter().zip(reports) {
+            run_of[id] = runs.reports.len();
+            runs.reports.push(r);
+        }
+        let elapsed = start.elapsed().as_secs_f64();
+        for (c, i) in live {
+            let plan = &claims[c].checks[i];
+            let ids: Vec<usize> = index[c][i].iter().map(|&id| run_of[id]).collect();
+            let mut result = judge_check(&claims[c], i, &ids, &runs);
+            let (measured, stderr) = deciding_value(&result);
+            let check_seconds: f64 = result.runs.iter().map(|r| r.wall_seconds).sum();
+            let state = &mut open[c][i];
+            state.stages.push(stages::Stage { stage, replicas: result.runs.first().map_or(0, |r| r.replicas), measured, stderr, verdict: result.verdict, seconds: check_seconds });
+            let decided = !matches!(result.verdict, Verdict::Inconclusive);
+            let any_failed = index[c][i].iter().any(|&id| failed[id].is_some());
+            if decided || stage == plan.cap || any_failed {
+                state.done = true;
+                result.decided_after_seconds = elapsed;
+                if !decided {
+                    result.undecided = Some(if any_failed { "a run failed (see its warnings)".into() } else { undecided_reason(&result, stage) });
+                }
+            }
+            state.last = Some(result);
+        }
     }
-    let mut used: Vec<usize> = ids.iter().flatten().copied().collect();
-    used.sort_unstable();
-    used.dedup();
-    let wall_seconds = used.iter().filter_map(|&k| runs.report(k)).map(|r| r.wall_seconds).sum::<f64>() + 0.0;
+    let elapsed = start.elapsed().as_secs_f64();
+    let claims_out = claims
+        .iter()
+        .zip(open)
+        .map(|(claim, states)| {
+            let checks: Vec<CheckResult> = claim
+                .checks
+                .iter()
+                .zip(states)
+                .enumerate()
+                .map(|(i, (plan, state))| {
+                    let mut r = state.last.unwrap_or_else(|| judge_check(claim, i, &[], &runs));
+                    if !state.done && matches!(plan.plan, Plan::Runs(_)) {
+                        r.undecided = Some(format!("stopped by --max-seconds after stage {} of {}", state.stages.len(), plan.cap));
+                        r.decided_after_seconds = elapsed;
+                    }
+                    r.stages = state.stages;
+                    r
+                })
+                .collect();
+            assemble(claim, checks)
+        })
+        .collect();
+    let audit = Audit {
+        budget,
+        claims_dir: claims_dir.to_string(),
+        wall_seconds: elapsed,
+        threads: rayon::current_num_threads(),
+        max_seconds: limits.max_seconds,
+        stopped_by_clock,
+        looks_rule: LOOKS_RULE.into(),
+        claims: claims_out,
+    };
+    (audit, runs)
+}
+
+/// The rule of [`stages`], as every report states it.
+pub const LOOKS_RULE: &str = "sequential stages: each check is judged after each stage (replicas doubling) and stops once decided; the L looks of its full budget are paid for by Bonferroni's inequality, each look judged at k_L = Φ⁻¹(1 − Φ(−k)/L) standard errors (k_L = 3.51 for k = 3, L = 6; as a Student-t quantile of the error's degrees of freedom, 3.76 at 50, 4.47 at 15), so that all looks together decide wrongly no more often than one look at k";
+
+/// The wall seconds of `part` of a scene's replicas: its share of the scene's
+/// seconds so far (each replica is timed alone, so the share is by count).
+fn seconds_of(part: &[ReplicaResult], all: &[ReplicaResult], seconds: f64) -> f64 {
+    if all.is_empty() {
+        0.0
+    } else {
+        seconds * part.len() as f64 / all.len() as f64
+    }
+}
+
+/// The value a check shows for its stage: its least decided value (as a reading
+/// shows it).
+fn deciding_value(c: &CheckResult) -> (Option<f64>, Option<f64>) {
+    c.values
+        .iter()
+        .min_by(|a, b| rank(a).partial_cmp(&rank(b)).unwrap_or(std::cmp::Ordering::Equal))
+        .map_or((None, None), |v| (Some(v.value.mean).filter(|m| m.is_finite()), Some(v.value.stderr).filter(|s| s.is_finite())))
+}
+
+/// Why a check is undecided at its cap: a caveat, or the interval still straddling
+/// the boundary, with the budget its error suggests.
+fn undecided_reason(c: &CheckResult, stage: usize) -> String {
+    let worst = c.values.iter().filter(|v| v.verdict == Verdict::Inconclusive).max_by(|a, b| {
+        let need = |v: &JudgedValue| c.criterion_spec.gap(v.value.mean).and_then(|g| stages::budget_factor(g, v.value.stderr, stages::per_look_k(c.criterion_spec.k, c.looks, v.value.dof), c.criterion_spec.allowance)).unwrap_or(f64::INFINITY);
+        need(a).partial_cmp(&need(b)).unwrap_or(std::cmp::Ordering::Equal)
+    });
+    let Some(v) = worst else { return format!("undecided at stage {stage}, its cap") };
+    if let Some(why) = &v.value.caveat {
+        return format!("undecided at stage {stage}, its cap: {why}");
+    }
+    match c.criterion_spec.gap(v.value.mean).map(|g| stages::budget_factor(g, v.value.stderr, stages::per_look_k(c.criterion_spec.k, c.looks, v.value.dof), c.criterion_spec.allowance)) {
+        Some(Some(f)) => format!("undecided at stage {stage}, its cap: the interval still straddles the boundary; if the error falls as 1/√budget, deciding takes about {f:.1}× the replicas of stage {stage} (its stages list their seconds)"),
+        _ => format!("undecided at stage {stage}, its cap: the value is within the allowance of the boundary, which no budget decides"),
+    }
+}
+
+/// Judges check `i` of the claim from its runs (`ids` into `runs`, in plan order;
+/// empty for a check that has not run).
+fn judge_check(claim: &Claim, i: usize, ids: &[usize], runs: &Runs) -> CheckResult {
+    let check = &claim.checks[i];
+    let spec = &claim.spec.checks[check.spec];
+    let base = CheckResult {
+        what: spec.what.clone(),
+        why: spec.why.clone(),
+        readings: check.readings.clone(),
+        reading_set: check.set.clone(),
+        model: String::new(),
+        measure: spec.measure.describe(),
+        criterion: spec.criterion.describe_looks(check.looks),
+        criterion_spec: spec.criterion.clone(),
+        verdict: Verdict::NotImplemented,
+        control: spec.control,
+        missing_model: None,
+        values: Vec::new(),
+        runs: Vec::new(),
+        stages: Vec::new(),
+        cap: check.cap,
+        looks: check.looks,
+        undecided: None,
+        decided_after_seconds: 0.0,
+    };
+    let points = match &check.plan {
+        Plan::Runs(points) => points,
+        Plan::NotImplemented(model) => return CheckResult { missing_model: Some(model.clone()), ..base },
+    };
+    if ids.is_empty() {
+        return CheckResult { verdict: Verdict::Inconclusive, ..base };
+    }
+    let inputs: Vec<(String, Option<f64>, Option<&Report>)> = points.iter().zip(ids).map(|(p, &id)| (p.label.clone(), p.value, runs.report(id))).collect();
+    let values: Vec<JudgedValue> = spec
+        .measure
+        .evaluate(&inputs)
+        .into_iter()
+        .map(|value| {
+            let (verdict, slack) = spec.criterion.judge_looks(value.mean, value.stderr, value.dof, check.looks);
+            // A value with a caveat (range not reached, extrapolated, error in
+            // doubt) cannot decide.
+            let verdict = if value.caveat.is_some() { Verdict::Inconclusive } else { verdict };
+            JudgedValue { value, verdict, slack }
+        })
+        .collect();
+    let summaries = points
+        .iter()
+        .zip(ids)
+        .map(|(claim::Point { label, .. }, &id)| {
+            let (particles, replicas, samples, collisions, wall_seconds, digest, warnings) = match &runs.reports[id] {
+                Ok(r) => (r.particles, r.replicas, r.scene.sampling.samples, r.collisions, r.wall_seconds, r.digest.clone(), r.diagnostics.warnings.clone()),
+                Err(e) => (0, 0, 0, 0, 0.0, String::new(), vec![format!("the run failed: {e}")]),
+            };
+            RunSummary { label: label.clone(), run: id, particles, replicas, samples, collisions, wall_seconds, digest, warnings }
+        })
+        .collect();
+    let verdict = Verdict::all(values.iter().map(|v| v.verdict));
+    let model = points.first().map(|p| describe_model(&p.scene)).unwrap_or_default();
+    CheckResult { verdict, values, runs: summaries, model, ..base }
+}
+
+/// A claim's result from its judged checks: each reading's verdict, and the claim's.
+fn assemble(claim: &Claim, checks: Vec<CheckResult>) -> ClaimResult {
+    let wall_seconds = checks.iter().flat_map(|c| c.runs.iter().map(|r| (r.run, r.wall_seconds))).fold(Vec::<(usize, f64)>::new(), |mut acc, (k, t)| {
+        if !acc.iter().any(|(j, _)| *j == k) {
+            acc.push((k, t));
+        }
+        acc
+    });
+    let wall_seconds: f64 = wall_seconds.iter().map(|(_, t)| t).sum();
+    let decided_after_seconds = checks.iter().map(|c| c.decided_after_seconds).fold(0.0, f64::max);
+    let stages = checks.iter().map(|c| c.stages.len()).max().unwrap_or(0);
     let readings: Vec<ReadingResult> = claim.readings.iter().map(|r| judge_reading(&r.name, &r.why, &r.checks, &checks)).collect();
     let verdict = Verdict::of_readings(readings.iter().map(|r| r.verdict));
     // The claim's deciding value: the first reading with the claim's verdict when
@@ -288,6 +560,8 @@ fn decide(claim: &Claim, ids: &[Vec<usize>], runs: &Runs) -> ClaimResult {
         criterion: shown.criterion.clone(),
         deciding,
         wall_seconds,
+        decided_after_seconds,
+        stages,
         readings,
         checks,
         figures: Vec::new(),

@@ -10,7 +10,8 @@ use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
 pub struct AuditArgs {
-    /// quick (a few minutes on 2 cores) or full (the committed report).
+    /// quick (stages up to 8× the first; about three minutes on 2 cores) or full
+    /// (up to 32×; the committed report). Both stop each check once decided.
     #[arg(long, default_value = "quick", value_parser = ["quick", "full"])]
     budget: String,
     /// Print {"claims": [{"id", "verdict", "measured", "stderr", "criterion", "wall_seconds", "readings", ...}]} on stdout.
@@ -30,6 +31,10 @@ pub struct AuditArgs {
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
+    /// Cap on the audit's elapsed time: no stage starts after it; checks still
+    /// undecided are inconclusive, saying so (the verdicts then depend on the machine).
+    #[arg(long, value_name = "S")]
+    max_seconds: Option<f64>,
     #[command(flatten)]
     shard: ShardArgs,
 }
@@ -44,8 +49,13 @@ pub fn execute(a: AuditArgs) -> Result<(), InputError> {
     let out = a.out.unwrap_or_else(|| default_out(budget));
     let pool = thread_pool(a.threads)?;
     std::fs::create_dir_all(&out).map_err(|e| InputError::new(out.display().to_string(), "", format!("cannot create the output directory: {e}")))?;
+    if let Some(m) = a.max_seconds.filter(|m| !(m.is_finite() && *m > 0.0)) {
+        return Err(InputError::new("--max-seconds", m.to_string(), "must be a positive number of seconds"));
+    }
     let bar = LateBar::new(audit::work(&selected));
-    let (result, runs) = pool.install(|| audit::run(&selected, budget, &a.claims.display().to_string(), &|cpp| bar.advance(cpp)));
+    let advance = |cpp: f64| bar.advance(cpp);
+    let limits = audit::Limits { max_seconds: a.max_seconds, on_round: &|what, cpp| bar.round(what, cpp) };
+    let (result, runs) = pool.install(|| audit::run_staged(&selected, budget, &a.claims.display().to_string(), &audit::Source::Here(&advance), &limits));
     bar.finish();
     write(&out, a.json, result, &selected, &runs)
 }

@@ -2,7 +2,7 @@
 //! have produced (`granular::shard`), printed and written as that command would.
 
 use super::thread_pool;
-use granular::audit::{self, Runs};
+use granular::audit;
 use granular::shard::{self, Job, StoredScene};
 use granular::studies::{self, lab, lab::Lab, Budget};
 use granular::{converge, InputError};
@@ -58,11 +58,14 @@ pub fn execute(a: MergeArgs) -> Result<(), InputError> {
                 return Err(InputError::new(claims_dir.display().to_string(), "", "the claim files changed since the parts were written: rerun the shards"));
             }
             let elapsed = merged.elapsed_seconds;
-            let reports = pool.install(|| merged.reports(&audit::scenes(&selected)))?;
-            // A run that stopped is recorded as its message, as in one process.
-            let runs = Runs { reports: reports.into_iter().map(|r| r.map_err(|e| e.to_string())).collect() };
+            merged.check_scenes(&audit::scenes(&selected))?;
+            // Every stage's replicas ran: the stages are taken from them as one
+            // process takes them, stopping each check where it is decided.
+            let stored: Vec<_> = merged.states.into_iter().zip(merged.wall_seconds).collect();
+            let limits = audit::Limits { max_seconds: None, on_round: &|_, _| {} };
+            let (mut result, runs) = pool.install(|| audit::run_staged(&selected, budget, &given, &audit::Source::Stored(&stored), &limits));
             // The audit's time: the shards' elapsed times summed, plus the merge's.
-            let result = pool.install(|| audit::judge(&selected, budget, &given, &runs, elapsed + start.elapsed().as_secs_f64()));
+            result.wall_seconds = elapsed + start.elapsed().as_secs_f64();
             let out = a.out.unwrap_or_else(|| super::audit::default_out(budget));
             super::audit::write(&out, a.json, result, &selected, &runs)
         }

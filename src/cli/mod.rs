@@ -228,6 +228,16 @@ impl LateBar {
         }
     }
 
+    /// Starts a new round of `total_cpp` collisions per particle, named `what`
+    /// (the audit's stages: the work of the next is known only after this one).
+    fn round(&self, what: &str, total_cpp: f64) {
+        self.bar.set_style(ProgressStyle::with_template("{msg}: {bar:30} {percent:>3}%, eta {eta}").expect("valid template"));
+        self.bar.set_message(what.to_string());
+        self.bar.set_length((total_cpp * 100.0) as u64);
+        self.bar.set_position(0);
+        self.bar.reset_eta();
+    }
+
     /// Counts work already done (a resumed run) without showing the bar.
     fn advance_silently(&self, cpp: f64) {
         self.bar.inc((cpp * 100.0) as u64);
