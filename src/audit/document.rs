@@ -236,9 +236,20 @@ fn sonine_orders(scene: &crate::scene::Scene, key: &str, observable: &str, grid:
     if key != "collision.alpha" {
         return None;
     }
+    // Checks judged under two readings draw the same sweep: each point once.
+    static DONE: std::sync::Mutex<Vec<((u64, usize, bool), Option<[(&'static str, f64); 3]>)>> = std::sync::Mutex::new(Vec::new());
+    let orders_at = |alpha: f64| {
+        let key = (alpha.to_bits(), scene.dimension, state == State::Heated);
+        if let Some((_, v)) = DONE.lock().expect("not poisoned").iter().find(|(k, _)| *k == key) {
+            return *v;
+        }
+        let v = a2_orders(alpha, scene.dimension, state).ok();
+        DONE.lock().expect("not poisoned").push((key, v));
+        v
+    };
     let mut curves: Vec<Curve> = Vec::new();
     for &alpha in grid {
-        let Ok(orders) = a2_orders(alpha, scene.dimension, state) else { continue };
+        let Some(orders) = orders_at(alpha) else { continue };
         for (k, (name, a2)) in orders.iter().enumerate() {
             if curves.len() <= k {
                 curves.push((format!("{name}, {observable} = {}", if factor == 1.0 { "a2" } else { "3·a2" }), Vec::new()));

@@ -7,8 +7,11 @@
 //! reported errors (1 for a calibrated error; its own uncertainty is
 //! ratio/√(2(n − 1)) for n seeds), and the coverage of the ±1σ and ±3σ intervals
 //! around the truth — the exact value where there is one, else the mean of the
-//! other seeds (whose own error enters the interval). Calibrated means a ratio in
-//! [0.8, 1.25] and a 3σ coverage of at least 99 %. The values are computed by the
+//! other seeds (whose own error enters the interval). Each seed's misses of ±3σ are
+//! set against a Student-t error of its own degrees of freedom (`Value::dof`),
+//! and the coverage of the interval the audit judges a 3σ criterion with (±k_ν,
+//! the t quantile of Φ(3)) is given beside. Calibrated means a ratio in
+//! [0.8, 1.25] and the audit's interval covering at least 99 %. The values are computed by the
 //! audit's own measures (`audit::measure::Measure::evaluate`), so what is checked
 //! is what the verdicts use; values that cannot decide (a caveat: an error that may
 //! be underestimated, a fit that did not reach its range) are left out and counted.
@@ -58,15 +61,28 @@ pub struct Row {
     pub ratio_error: f64,
     pub within_1: f64,
     pub within_3: f64,
+    /// Seeds outside ±3σ, and the number expected if each seed's error were a
+    /// Student-t error of its own degrees of freedom (Σ 2·T_ν(−3)).
+    pub misses_3: usize,
+    pub expected_misses_3: f64,
+    /// The share within the interval the audit judges a 3σ criterion with: ±k_ν,
+    /// the Student-t quantile of Φ(3) for each seed's degrees of freedom
+    /// (`audit::stages::per_look_k` at one look).
+    pub within_audit: f64,
     /// Mean minus the exact value, with its error (cases with an exact value).
     pub bias: Option<(f64, f64)>,
     pub wall_seconds: f64,
 }
 
 impl Row {
-    /// Ratio in [0.8, 1.25] and 3σ coverage ≥ 99 %.
+    /// Ratio in [0.8, 1.25] and the audit's 3σ interval covering ≥ 99 %.
     pub fn calibrated(&self) -> bool {
-        (0.8..=1.25).contains(&self.ratio) && self.within_3 >= 0.99
+        (0.8..=1.25).contains(&self.ratio) && self.within_audit >= 0.99
+    }
+
+    /// Seeds outside the audit's interval.
+    pub fn audit_misses(&self) -> usize {
+        ((1.0 - self.within_audit) * (self.seeds - self.left_out) as f64).round() as usize
     }
 }
 
@@ -265,6 +281,16 @@ pub fn row(c: &Case, reports: &[Option<Report>]) -> Row {
         })
         .collect();
     let within = |k: f64| z.iter().filter(|x| x.abs() <= k).count() as f64 / n.max(1) as f64;
+    let t_tail = |dof: f64| {
+        use statrs::distribution::{ContinuousCDF, StudentsT};
+        if dof.is_finite() && dof > 0.0 {
+            StudentsT::new(0.0, 1.0, dof).expect("dof > 0").cdf(-3.0)
+        } else {
+            1.0 - (1.0 + libm::erf(3.0 / std::f64::consts::SQRT_2)) / 2.0
+        }
+    };
+    let expected_misses_3: f64 = values.iter().map(|v| 2.0 * t_tail(v.dof)).sum();
+    let within_audit = z.iter().zip(&values).filter(|(x, v)| x.abs() <= crate::audit::stages::per_look_k(3.0, 1, v.dof)).count() as f64 / n.max(1) as f64;
     Row {
         estimator: c.estimator,
         used_by: c.used_by,
@@ -276,6 +302,9 @@ pub fn row(c: &Case, reports: &[Option<Report>]) -> Row {
         ratio_error: ratio / (2.0 * (n as f64 - 1.0)).sqrt(),
         within_1: within(1.0),
         within_3: within(3.0),
+        misses_3: z.iter().filter(|x| x.abs() > 3.0).count(),
+        expected_misses_3,
+        within_audit,
         bias: c.exact.map(|t| (mean - t, se_mean)),
         wall_seconds: wall,
     }
@@ -427,19 +456,20 @@ fn document(budget: Budget, out: &Path, rows: &[Row], goldens: &[GoldenRow], cau
         "Each estimator runs at many independent seeds on a cheap scene; each seed's value and reported error are those the audit's measures compute. \
          *scatter/error* is the seeds' standard deviation over the root mean square of their errors, ± its uncertainty ratio/√(2(n − 1)); \
          *within 1σ / 3σ* the share of seeds whose interval holds the truth (the exact value where one is given, else the mean of the other seeds, whose error enters the interval; \
-         a calibrated Gaussian error gives 68.3 % and 99.7 %; *misses, p*: the seeds outside 3σ and the chance of at least that many if the coverage were 99.73 %). \
-         Calibrated: scatter/error in [0.8, 1.25] and 3σ coverage ≥ 99 %. *s per seed*: the runs' wall time per seed (runs are shared by the estimators of one scene). \
+         a calibrated Gaussian error gives 68.3 % and 99.7 %; *misses (t)*: the seeds outside 3σ, and in brackets the number a Student-t error of each seed's degrees of freedom would give, Σ 2T_ν(−3); \
+         *audit's interval (misses, p)*: the share within ±k_ν, the Student-t quantile of Φ(3) at each seed's degrees of freedom, the interval a 3σ criterion is judged with (`audit::stages`), its misses and the chance of at least that many if its coverage were 99.73 %). \
+         Calibrated: scatter/error in [0.8, 1.25] and the audit's interval covering ≥ 99 %. *s per seed*: the runs' wall time per seed (runs are shared by the estimators of one scene). \
          *left out*: seeds whose value could not decide a verdict (its error flagged unreliable, or its fit short of its range), as the audit leaves them out.\n"
     );
     let _ = writeln!(md, "## Estimators\n");
-    let _ = writeln!(md, "| estimator | used by | scene | seeds (left out) | mean | scatter/error | within 1σ | within 3σ (misses, p) | calibrated | s per seed |\n|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "| estimator | used by | scene | seeds (left out) | mean | scatter/error | within 1σ | within 3σ (misses (t)) | audit's interval (misses, p) | calibrated | s per seed |\n|---|---|---|---|---|---|---|---|---|---|---|");
     for r in rows {
         let bias = r.bias.map(|(b, e)| format!(" (exact: bias {b:+.2e} ± {e:.1e})")).unwrap_or_default();
         let used = r.seeds - r.left_out;
-        let misses = ((1.0 - r.within_3) * used as f64).round() as usize;
+        let misses = r.audit_misses();
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} ({}) | {:.6}{bias} | {:.3} ± {:.3} | {:.1} % | {:.1} % ({misses}, {:.2}) | {} | {:.1} |",
+            "| {} | {} | {} | {} ({}) | {:.6}{bias} | {:.3} ± {:.3} | {:.1} % | {:.1} % ({} ({:.1})) | {:.1} % ({misses}, {:.2}) | {} | {:.1} |",
             r.estimator,
             r.used_by,
             r.scene,
@@ -450,6 +480,9 @@ fn document(budget: Budget, out: &Path, rows: &[Row], goldens: &[GoldenRow], cau
             r.ratio_error,
             100.0 * r.within_1,
             100.0 * r.within_3,
+            r.misses_3,
+            r.expected_misses_3,
+            100.0 * r.within_audit,
             binomial_tail(used, misses, 1.0 - THREE_SIGMA),
             if r.calibrated() { "yes" } else { "**no**" },
             r.wall_seconds / r.seeds.max(1) as f64
