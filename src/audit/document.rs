@@ -218,6 +218,10 @@ fn sweep_figure(path: &Path, title: &str, key: &str, observable: &str, values: &
 /// A labelled curve.
 type Curve = (String, Vec<(f64, f64)>);
 
+/// The Sonine orders of a2 at one point, and the point: (α's bits, d, heated).
+type Orders = [(&'static str, f64); 3];
+type OrdersKey = (u64, usize, bool);
+
 /// For a2 or the kurtosis (3·a2) of smooth particles with constant α, swept over
 /// α, white noise or free cooling: each quoted Sonine order on `grid`.
 fn sonine_orders(scene: &crate::scene::Scene, key: &str, observable: &str, grid: &[f64]) -> Option<Vec<Curve>> {
@@ -237,7 +241,7 @@ fn sonine_orders(scene: &crate::scene::Scene, key: &str, observable: &str, grid:
         return None;
     }
     // Checks judged under two readings draw the same sweep: each point once.
-    static DONE: std::sync::Mutex<Vec<((u64, usize, bool), Option<[(&'static str, f64); 3]>)>> = std::sync::Mutex::new(Vec::new());
+    static DONE: std::sync::Mutex<Vec<(OrdersKey, Option<Orders>)>> = std::sync::Mutex::new(Vec::new());
     let orders_at = |alpha: f64| {
         let key = (alpha.to_bits(), scene.dimension, state == State::Heated);
         if let Some((_, v)) = DONE.lock().expect("not poisoned").iter().find(|(k, _)| *k == key) {

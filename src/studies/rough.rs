@@ -92,7 +92,7 @@ fn table(md: &mut String, rows: &[Row]) -> (f64, f64, f64) {
             worst = (rel, r.alpha_n, r.alpha_t);
         }
         let nu = crate::observe::tails::stretched_exponent(&r.report.histograms["c_x"], run::STRETCHED_RANGE.0, run::STRETCHED_RANGE.1);
-        let nu = nu.map_or("—".to_string(), |(e, _, _)| format!("{:.3} ± {:.3}", e.mean, e.stderr));
+        let nu = nu.map_or("—".to_string(), |(e, _, _)| crate::audit::document::with_error(Some(e.mean), Some(e.stderr)));
         let _ = writeln!(
             md,
             "| {} | {} | {:.5} ± {:.5} | {:.5} | {:+.4} | {:+.1} | {:.4} ± {:.4} | {:.4} ± {:.4} | {:.4} ± {:.4} | {:.4} ± {:.4} | {nu} |",
