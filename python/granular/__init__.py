@@ -551,7 +551,7 @@ class ClaimVerdict:
 
     >>> claim = granular.audit(only=4, progress=False)["rods-underpopulated"]
     >>> claim.claim, claim.verdict, claim.criterion
-    (4, 'supported', '< 0 at 3σ + 0.001')
+    (4, 'supported', '< 0 at 3σ + 0.001 (6 looks: 3.51σ at ∞ dof)')
     >>> [check["verdict"] for check in claim.json["checks"]]
     ['supported', 'supported', 'supported']
     """
@@ -565,6 +565,9 @@ class ClaimVerdict:
     criterion: str
     deciding: str
     wall_seconds: float
+    #: stages its last check ran, and the audit's elapsed seconds when it was decided
+    stages: int
+    decided_after_seconds: float
     readings: Tuple[Reading, ...]
     json: Dict[str, Any]
 
@@ -574,7 +577,7 @@ class ClaimVerdict:
             Reading(r["name"], r["why"], r["verdict"], r["measured"], r["stderr"], r["criterion"], r["deciding"], tuple(r["checks"]))
             for r in c["readings"]
         )
-        return cls(c["id"], c["claim"], c["statement"], c["verdict"], c["measured"], c["stderr"], c["criterion"], c["deciding"], c["wall_seconds"], readings, c)
+        return cls(c["id"], c["claim"], c["statement"], c["verdict"], c["measured"], c["stderr"], c["criterion"], c["deciding"], c["wall_seconds"], c["stages"], c["decided_after_seconds"], readings, c)
 
 
 class AuditResult:
@@ -587,7 +590,7 @@ class AuditResult:
     >>> [(c.claim, c.verdict) for c in result.claims]
     [(4, 'supported'), (5, 'contradicted')]
     >>> print(result.table().splitlines()[0].split())
-    ['#', 'claim', 'measured', '±', 'stderr', 'criterion', 'verdict', 'time/s']
+    ['#', 'claim', 'measured', '±', 'stderr', 'criterion', 'verdict', 'stages', 'verdict/s']
     """
 
     def __init__(self, text: str, table: str) -> None:
@@ -627,7 +630,8 @@ def audit(
     `claims`, judged claim by claim and reading by reading.
 
     only      claims by id or number (one, or a list); default: all
-    budget    "quick" (minutes) or "full" (the committed report's budget)
+    budget    "quick" (up to 4 stages) or "full" (up to 6; the committed report):
+              each check stops at the first stage that decides it
     claims    the directory of claim files, relative to the current directory
     threads   worker threads (default: all cores); no result depends on it
     progress  a progress bar, as for run

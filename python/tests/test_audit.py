@@ -9,10 +9,11 @@ import granular
 
 
 def strip_times(node):
-    """The audit's JSON without what a second run changes: wall times and the
-    figures (the command line writes them, the package does not)."""
+    """The audit's JSON without what a second run changes: wall times (of runs,
+    stages and verdicts) and the figures (the command line writes them, the
+    package does not)."""
     if isinstance(node, dict):
-        return {k: strip_times(v) for k, v in node.items() if k not in ("wall_seconds", "figures")}
+        return {k: strip_times(v) for k, v in node.items() if k not in ("wall_seconds", "seconds", "decided_after_seconds", "figures")}
     if isinstance(node, list):
         return [strip_times(v) for v in node]
     return node
