@@ -78,7 +78,7 @@ pub enum Job {
     /// `granular audit`: the claims of `claims_dir` (absolute) selected by `only`, at
     /// `budget`; `claims` is a hash of the selected claim files' text, so that parts
     /// of edited claim files are refused.
-    Audit { claims_dir: PathBuf, given: String, budget: Budget, only: Vec<String>, claims: String },
+    Audit { claims_dir: PathBuf, given: String, budget: Budget, only: Vec<String>, claims: String, stages: Option<usize> },
     /// `granular plot --sweep`: labelled scenes and the figures' title.
     Sweep { title: String, labels: Vec<String>, scenes: Vec<StoredScene> },
     /// `granular converge`: the scene, the observable, the rungs and the ladder.
@@ -116,11 +116,11 @@ impl Job {
     pub fn identity(&self) -> serde_json::Value {
         match self {
             Job::Run { scene } => serde_json::json!({ "run": scene.0 }),
-            Job::Audit { budget, only, claims, .. } => {
+            Job::Audit { budget, only, claims, stages, .. } => {
                 let mut only = only.clone();
                 only.sort();
                 only.dedup();
-                serde_json::json!({ "audit": { "budget": budget, "only": only, "claims": claims } })
+                serde_json::json!({ "audit": { "budget": budget, "only": only, "claims": claims, "stages": stages } })
             }
             Job::Sweep { title, labels, scenes } => {
                 serde_json::json!({ "sweep": { "title": title, "labels": labels, "scenes": scenes.iter().map(|s| &s.0).collect::<Vec<_>>() } })
@@ -136,9 +136,10 @@ impl Job {
     pub fn describe(&self) -> String {
         match self {
             Job::Run { scene } => format!("run of {:?}", scene.0.name),
-            Job::Audit { claims_dir, budget, only, .. } => {
+            Job::Audit { claims_dir, budget, only, stages, .. } => {
                 let only = if only.is_empty() { String::new() } else { format!(" --only {}", only.join(" --only ")) };
-                format!("audit --budget {}{only} of {}", budget.name(), claims_dir.display())
+                let stages = stages.map(|k| format!(" --stages {k}")).unwrap_or_default();
+                format!("audit --budget {}{only}{stages} of {}", budget.name(), claims_dir.display())
             }
             Job::Sweep { title, .. } => format!("plot --sweep of {title}"),
             Job::Converge { scene, observable, ladder, .. } => format!("converge --observable {observable} --ladder {ladder} of {:?}", scene.0.name),

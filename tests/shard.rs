@@ -59,8 +59,9 @@ fn sharded_run_merges_to_the_single_process_report() {
 
 #[test]
 fn sharded_audit_sweep_and_converge_merge_to_the_single_process_results() {
-    // An audit subset: shared runs, a sweep and three readings.
-    let audit = ["audit", "--only", "4", "--only", "11"];
+    // An audit subset: shared runs, a sweep and three readings, two stages (the
+    // shards run every stage the merge may take).
+    let audit = ["audit", "--only", "4", "--only", "11", "--stages", "2"];
     let dir = scratch("audit");
     let single = json(&granular(&[&audit[..], &["--json", "--out", dir.join("single").to_str().unwrap()]].concat()));
     shards(&audit, 3, &dir.join("parts"), "1");

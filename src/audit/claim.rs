@@ -192,6 +192,19 @@ pub fn load_dir(dir: &Path, budget: Budget) -> Result<Vec<Claim>, InputError> {
     Ok(claims)
 }
 
+/// Lowers every check's cap to `most` stages (`--stages`), keeping the looks its
+/// full budget pays for.
+pub fn limit_stages(claims: &mut [Claim], most: Option<usize>) -> Result<(), InputError> {
+    let Some(k) = most else { return Ok(()) };
+    if !(1..=super::stages::MOST_STAGES).contains(&k) {
+        return Err(InputError::new("--stages", k.to_string(), format!("a check runs 1 to {} stages", super::stages::MOST_STAGES)));
+    }
+    for plan in claims.iter_mut().flat_map(|c| c.checks.iter_mut()) {
+        plan.cap = plan.cap.min(k);
+    }
+    Ok(())
+}
+
 /// The claims of `dir`, all validated, then those named by `only` (ids or numbers).
 pub fn select(dir: &Path, budget: Budget, only: &[String]) -> Result<Vec<Claim>, InputError> {
     let all = load_dir(dir, budget)?;

@@ -35,15 +35,20 @@ pub struct AuditArgs {
     /// undecided are inconclusive, saying so (the verdicts then depend on the machine).
     #[arg(long, value_name = "S")]
     max_seconds: Option<f64>,
+    /// Run at most K stages of any check (1 … 10; the budget's cap otherwise): a
+    /// shorter, deterministic audit. The looks paid for stay the full budget's.
+    #[arg(long, value_name = "K")]
+    stages: Option<usize>,
     #[command(flatten)]
     shard: ShardArgs,
 }
 
 pub fn execute(a: AuditArgs) -> Result<(), InputError> {
     let budget = super::budget_of(&a.budget);
-    let selected = audit::claim::select(&a.claims, budget, &a.only)?;
+    let mut selected = audit::claim::select(&a.claims, budget, &a.only)?;
+    audit::claim::limit_stages(&mut selected, a.stages)?;
     if let Some(shard) = a.shard.shard {
-        let job = job(&a.claims, budget, &a.only, &selected)?;
+        let job = job(&a.claims, budget, &a.only, a.stages, &selected)?;
         return super::write_shard(job, &audit::scenes(&selected), shard, a.out.as_deref(), a.threads);
     }
     let out = a.out.unwrap_or_else(|| default_out(budget));
@@ -67,12 +72,12 @@ pub fn default_out(budget: Budget) -> PathBuf {
 
 /// The sharded audit's identity: the claims directory (absolute), the selection,
 /// the budget and a hash of the selected claim files' text.
-fn job(dir: &Path, budget: Budget, only: &[String], selected: &[Claim]) -> Result<Job, InputError> {
+fn job(dir: &Path, budget: Budget, only: &[String], stages: Option<usize>, selected: &[Claim]) -> Result<Job, InputError> {
     let claims_dir = std::fs::canonicalize(dir).map_err(|e| InputError::new(dir.display().to_string(), "", format!("cannot resolve the claims directory: {e}")))?;
     if claims_dir.to_str().is_none() || dir.to_str().is_none() {
         return Err(InputError::new(dir.display().to_string(), "", "a part file records the claims directory as UTF-8: rename it"));
     }
-    Ok(Job::Audit { claims_dir, given: dir.display().to_string(), budget, only: only.to_vec(), claims: claims_hash(selected)? })
+    Ok(Job::Audit { claims_dir, given: dir.display().to_string(), budget, only: only.to_vec(), claims: claims_hash(selected)?, stages })
 }
 
 /// FNV-1a of the selected claim files' names and text.

@@ -49,11 +49,12 @@ pub fn execute(a: MergeArgs) -> Result<(), InputError> {
             }
             outcome.stopped.map_or(Ok(()), Err)
         }
-        Job::Audit { claims_dir, given, budget, only, claims } => {
+        Job::Audit { claims_dir, given, budget, only, claims, stages } => {
             // Read the claims by the path the shards were given when it still leads
             // there (file names in the report then read as in one process).
             let dir = if std::fs::canonicalize(&given).is_ok_and(|d| d == claims_dir) { PathBuf::from(&given) } else { claims_dir.clone() };
-            let selected = granular::audit::claim::select(&dir, budget, &only)?;
+            let mut selected = granular::audit::claim::select(&dir, budget, &only)?;
+            granular::audit::claim::limit_stages(&mut selected, stages)?;
             if super::audit::claims_hash(&selected)? != claims {
                 return Err(InputError::new(claims_dir.display().to_string(), "", "the claim files changed since the parts were written: rerun the shards"));
             }
