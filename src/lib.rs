@@ -29,6 +29,7 @@
 //! replica order.
 
 pub mod audit;
+pub mod budget;
 pub mod checkpoint_file;
 pub mod collision;
 pub mod converge;
@@ -39,6 +40,7 @@ pub mod geometry;
 pub mod golden;
 pub mod observe;
 pub mod output;
+pub mod particles;
 pub mod report;
 pub mod rng;
 pub mod run;

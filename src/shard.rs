@@ -25,7 +25,7 @@ use crate::engine::checkpoint::Fnv;
 use crate::error::InputError;
 use crate::run::{self, Progress};
 use crate::scene::{ForcingSpec, Scene};
-use crate::studies::Budget;
+use crate::budget::Budget;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -566,9 +566,10 @@ mod tests {
     use super::*;
 
     fn scene(particles: usize, replicas: usize) -> Scene {
-        let mut s = crate::studies::thermostat_scene(2, 0.8, particles, replicas, 10, 1);
-        s.sampling.warmup = 1.0;
-        s
+        let text = format!(
+            "dimension = 2\nparticles = {particles}\nreplicas = {replicas}\n[collision]\nrule = \"constant\"\nalpha = 0.8\n[forcing]\nkind = \"white-noise\"\nstrength = 1.0\n[sampling]\nwarmup = 1.0\nsamples = 10\n"
+        );
+        Scene::parse(&text, "shard test", &[]).expect("a valid scene")
     }
 
     #[test]

@@ -5,7 +5,7 @@
 use super::measure::{Criterion, Measure};
 use crate::error::InputError;
 use crate::scene::{apply_override, Scene};
-use crate::studies::Budget;
+use crate::budget::Budget;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 

@@ -16,7 +16,7 @@ pub mod stages;
 use crate::report::Report;
 use crate::run::ReplicaResult;
 use crate::scene::Scene;
-use crate::studies::Budget;
+use crate::budget::Budget;
 use claim::{Claim, Plan};
 use measure::{Criterion, Value, Verdict};
 use rayon::prelude::*;

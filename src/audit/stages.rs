@@ -20,7 +20,7 @@
 //! the rate over 20000 synthetic checks and over 1000 real runs with an exact
 //! value.
 
-use crate::studies::Budget;
+use crate::budget::Budget;
 use statrs::distribution::{ContinuousCDF, Normal, StudentsT};
 
 /// Stages of the full budget, unless the check names its own: replicas up to 32×

@@ -8,7 +8,7 @@
 //! is conserved exactly and ΔE = −(1−α²)(g·σ̂)²/4 (PHYSICS.md §4).
 
 use super::{smooth_impulse, CollisionRule, Context, Outcome};
-use crate::engine::Particles;
+use crate::particles::Particles;
 use crate::geometry::{Dim, Geometry};
 use crate::rng::Stream;
 

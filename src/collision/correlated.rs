@@ -20,7 +20,7 @@
 //! α·g̃ stays of order √R).
 
 use super::{smooth_impulse, CollisionRule, Context, Outcome};
-use crate::engine::Particles;
+use crate::particles::Particles;
 use crate::geometry::{Dim, Geometry};
 use crate::rng::{self, Stream};
 use crate::special::erfcx;

@@ -17,7 +17,7 @@ pub use random::RandomRestitution;
 pub use rough::Rough;
 pub use walton::Walton;
 
-use crate::engine::Particles;
+use crate::particles::Particles;
 use crate::geometry::Geometry;
 use crate::geometry::Dim;
 use crate::rng::Stream;

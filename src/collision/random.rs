@@ -13,7 +13,7 @@
 //!   is stable when f₁ = f₀.
 
 use super::{smooth_impulse, CollisionRule, Context, Outcome};
-use crate::engine::Particles;
+use crate::particles::Particles;
 use crate::geometry::{Dim, Geometry};
 use crate::rng::{self, Stream};
 use std::sync::Arc;

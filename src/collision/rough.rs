@@ -21,7 +21,7 @@
 //! spins untouched, and exactly the arithmetic of [`super::Constant`].
 
 use super::{CollisionRule, Context, Outcome};
-use crate::engine::Particles;
+use crate::particles::Particles;
 use crate::geometry::{difference, dot, Dim, Geometry, Rotation};
 use crate::rng::Stream;
 

@@ -15,7 +15,7 @@
 
 use super::rough::{rough_impulse, tangential_velocity};
 use super::{CollisionRule, Context, Outcome};
-use crate::engine::Particles;
+use crate::particles::Particles;
 use crate::geometry::{dot, Dim, Geometry, Rotation};
 use crate::rng::Stream;
 

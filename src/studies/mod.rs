@@ -34,23 +34,7 @@ pub fn write_report(which: &str, lab: &mut Lab, budget: Budget, out: &Path) -> R
     }
 }
 
-/// How much to spend: `quick` for a look (minutes on 2 cores), `full` for the
-/// committed reports.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Budget {
-    Quick,
-    Full,
-}
-
-impl Budget {
-    pub fn name(self) -> &'static str {
-        match self {
-            Budget::Quick => "quick",
-            Budget::Full => "full",
-        }
-    }
-}
+pub use crate::budget::Budget;
 
 /// A white-noise thermostat scene (D = 1, density 1), started at the first-Sonine T_st.
 pub fn thermostat_scene(d: usize, alpha: f64, particles: usize, replicas: usize, samples: usize, seed: u64) -> Scene {
