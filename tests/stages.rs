@@ -156,3 +156,85 @@ fn a_stage_is_the_run_with_its_replicas() {
     assert_eq!((a.mean.to_bits(), a.stderr.to_bits()), (b.mean.to_bits(), b.stderr.to_bits()));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A claim of one or two readings on the small thermostat: check 1 (reading "a") is
+/// contradicted within a few stages (the dissipation rate's deviation from its
+/// exact value, 0, must exceed 1); check 2 can never be decided (inside ±1e-9). Check 2 belongs to
+/// `check_2_readings` (reading "b" exists where it is named).
+fn moot_claim(dir: &std::path::Path, check_2_readings: &str) {
+    std::fs::create_dir_all(dir).unwrap();
+    let scene = r#"dimension = 1
+particles = 100
+replicas = 2
+collision = { rule = "constant", alpha = 0.8 }
+forcing = { kind = "white-noise", strength = 1.0 }
+sampling = { warmup = 10.0, samples = 40, interval = 1.0, bins = 10 }"#;
+    let text = format!(
+        r#"id = "moot"
+claim = 1
+source = "tests/stages.rs"
+statement = "two readings"
+
+[[reading]]
+name = "a"
+why = "checks 1 and 2"
+
+{reading_b}
+[[check]]
+readings = ["a"]
+what = "deviation above 1: contradicted within a few stages"
+measure = {{ kind = "deviation", observable = "dissipation_rate" }}
+criterion = {{ above = 1.0, k = 2 }}
+why = "decided early"
+first = ["seed=3"]
+[check.scene]
+{scene}
+
+[[check]]
+readings = {check_2_readings}
+what = "deviation inside ±1e-9: never decided"
+measure = {{ kind = "deviation", observable = "dissipation_rate" }}
+criterion = {{ inside = [-1e-9, 1e-9], k = 2 }}
+why = "undecidable"
+first = ["seed=7"]
+[check.scene]
+{scene}
+"#,
+        reading_b = if check_2_readings.contains("\"b\"") { "[[reading]]\nname = \"b\"\nwhy = \"check 2 alone\"\n" } else { "" }
+    );
+    std::fs::write(dir.join("moot.toml"), text).unwrap();
+}
+
+/// A check stops once the other checks of its readings decide them, and only then.
+#[test]
+fn a_check_stops_once_its_readings_are_decided() {
+    for (readings, moot) in [(r#"["a"]"#, true), (r#"["a", "b"]"#, false)] {
+        let dir = std::env::temp_dir().join(format!("granular-moot-{}-{moot}", std::process::id()));
+        moot_claim(&dir, readings);
+        let claims = claim::load_dir(&dir, Budget::Quick).unwrap();
+        let (result, _) = audit::run(&claims, Budget::Quick, "tests", &|_| {});
+        std::fs::remove_dir_all(&dir).ok();
+        let claim = &result.claims[0];
+        let (first, second) = (&claim.checks[0], &claim.checks[1]);
+        println!(
+            "check 2 in readings {readings}: check 1 {:?} after {} stage(s), check 2 {:?} after {} stage(s) ({:?}); readings {:?}",
+            first.verdict,
+            first.stages.len(),
+            second.verdict,
+            second.stages.len(),
+            second.undecided,
+            claim.readings.iter().map(|r| (&r.name, r.verdict)).collect::<Vec<_>>()
+        );
+        assert_eq!(first.verdict, Verdict::Contradicted);
+        assert!(first.stages.len() < stages::QUICK_STAGES, "check 1 must be decided before the cap for the test to mean anything");
+        assert_eq!(claim.readings[0].verdict, Verdict::Contradicted);
+        assert_eq!(second.verdict, Verdict::Inconclusive);
+        if moot {
+            assert_eq!(second.stages.len(), first.stages.len());
+            assert!(second.undecided.as_deref().is_some_and(|u| u.contains("not needed")), "{:?}", second.undecided);
+        } else {
+            assert_eq!(second.stages.len(), stages::QUICK_STAGES);
+            assert!(second.undecided.as_deref().is_some_and(|u| u.contains("cap")), "{:?}", second.undecided);
+        }
+    }
+}

@@ -388,6 +388,19 @@ pub fn run_staged(claims: &[Claim], budget: Budget, claims_dir: &str, source: &S
             }
             state.last = Some(result);
         }
+        // A check whose readings the others have decided stops: more of it cannot
+        // change a verdict (the claim's readings are judged as before).
+        for (claim, states) in claims.iter().zip(open.iter_mut()) {
+            for i in 0..states.len() {
+                if !states[i].done && states[i].last.is_some() && moot(claim, i, states) {
+                    states[i].done = true;
+                    if let Some(r) = states[i].last.as_mut() {
+                        r.undecided = Some(format!("not needed after stage {stage}: the other checks of its readings decide them"));
+                        r.decided_after_seconds = elapsed;
+                    }
+                }
+            }
+        }
     }
     let elapsed = start.elapsed().as_secs_f64();
     let claims_out = claims
@@ -425,8 +438,34 @@ pub fn run_staged(claims: &[Claim], budget: Budget, claims_dir: &str, source: &S
     (audit, runs)
 }
 
+/// Whether more stages of open check `i` can no longer change any reading it
+/// belongs to ([`judge_reading`]): each is settled by its decided checks — a
+/// missing model, a control that did not pass (inconclusive whatever follows), or,
+/// with every control passed, a contradicted check (`Verdict::all`: one
+/// contradiction decides).
+fn moot(claim: &Claim, i: usize, states: &[Open]) -> bool {
+    // Check j's (control, verdict) once it is done; None while it runs on.
+    let done = |j: usize| states[j].done.then(|| states[j].last.as_ref().map(|r| (r.control, r.verdict))).flatten();
+    let is_control = |j: usize| states[j].last.as_ref().is_some_and(|r| r.control);
+    let settled = |members: &[usize]| {
+        let (mut controls_passed, mut contradicted) = (true, false);
+        for &j in members.iter().filter(|&&j| j != i) {
+            match done(j) {
+                Some((_, Verdict::NotImplemented)) => return true,
+                Some((true, v)) if v != Verdict::Supported => return true,
+                Some((false, Verdict::Contradicted)) => contradicted = true,
+                Some(_) => {}
+                None => controls_passed &= !is_control(j),
+            }
+        }
+        contradicted && controls_passed && !is_control(i)
+    };
+    let mut readings = claim.readings.iter().filter(|r| r.checks.contains(&i)).peekable();
+    readings.peek().is_some() && readings.all(|r| settled(&r.checks))
+}
+
 /// The rule of [`stages`], as every report states it.
-pub const LOOKS_RULE: &str = "sequential stages: each check is judged after each stage (replicas doubling) and stops once decided; the L looks of its full budget are paid for by Bonferroni's inequality, each look judged at k_L = Φ⁻¹(1 − Φ(−k)/L) standard errors (k_L = 3.51 for k = 3, L = 6; as a Student-t quantile of the error's degrees of freedom, 3.76 at 50, 4.47 at 15), so that all looks together decide wrongly no more often than one look at k";
+pub const LOOKS_RULE: &str = "sequential stages: each check is judged after each stage (replicas doubling) and stops once decided, or once the other checks of its readings decide them; the L looks of its full budget are paid for by Bonferroni's inequality, each look judged at k_L = Φ⁻¹(1 − Φ(−k)/L) standard errors (k_L = 3.51 for k = 3, L = 6; as a Student-t quantile of the error's degrees of freedom, 3.76 at 50, 4.47 at 15), so that all looks together decide wrongly no more often than one look at k";
 
 /// The wall seconds of `part` of a scene's replicas: its share of the scene's
 /// seconds so far (each replica is timed alone, so the share is by count).
