@@ -190,7 +190,7 @@ pub fn cases() -> Vec<Case> {
         Case { estimator: "T_rot/T_tr (rough discs)", used_by: "rough report; goldens", measure: observable("temperature_ratio"), scene: rough, sweep: None, exact: None },
         Case {
             estimator: "crossing α* of the kurtosis (quadratic fit over a sweep)",
-            used_by: "claim 2",
+            used_by: "claim 8 (its crossing in δ)",
             measure: Measure::Crossing { observable: "kurtosis".into(), level: 0.0, fit: FitKind::Quadratic },
             scene: thermostat(1, 0.7, 1000, 400, 100),
             sweep: Some(("collision.alpha", vec![0.62, 0.66, 0.70, 0.74, 0.78])),
@@ -210,6 +210,18 @@ pub fn cases() -> Vec<Case> {
             measure: Measure::Crossing { observable: "energy_drift_rate".into(), level: 0.0, fit: FitKind::Linear },
             scene: instantaneous,
             sweep: Some(("collision.R", vec![3.0, 3.5, 4.0])),
+            exact: None,
+        },
+        // Last, so that the seeds of the cases above (by their run group) stay as they were.
+        // Three points around this scene's own zero (0.697 at N = 2000, 4σ of one
+        // seed from either end), so that no seed's zero leaves the swept range: a
+        // seed left out for that would cut the tails of the scatter.
+        Case {
+            estimator: "crossing α* of the kurtosis (linear fit over three points)",
+            used_by: "claim 2",
+            measure: Measure::Crossing { observable: "kurtosis".into(), level: 0.0, fit: FitKind::Linear },
+            scene: thermostat(1, 0.7, 2000, 400, 100),
+            sweep: Some(("collision.alpha", vec![0.677, 0.697, 0.717])),
             exact: None,
         },
     ]
@@ -318,6 +330,31 @@ pub fn seeds(budget: Budget) -> (usize, usize) {
     }
 }
 
+/// Particle collisions of one seed of a case at or below which the full budget
+/// runs [`MANY`] times its seeds (0.1–0.3 s per seed on 2 cores).
+const CHEAP_WORK: f64 = 2.5e6;
+
+/// The factor of the cheap cases' seeds in the full budget. At 100 seeds the
+/// ≥ 99 % criterion cannot be read: one miss, which a calibrated error gives with
+/// a chance of 1 − 0.9973¹⁰⁰ ≈ 24 %, already reads 99.0 %. At 400 it allows 4
+/// misses where 1.1 are expected (a false "no" with a chance of 0.5 %).
+const MANY: usize = 4;
+
+/// The seeds of case `c`: the budget's seeds per case, [`MANY`] times as many
+/// where one seed costs at most [`CHEAP_WORK`] particle collisions (N × replicas ×
+/// collisions per particle × sweep points) and the budget is full.
+pub fn case_seeds(c: &Case, budget: Budget) -> usize {
+    let s = &c.scene;
+    let points = c.sweep.as_ref().map_or(1, |(_, v)| v.len());
+    let work = (s.particles * s.replicas * points) as f64 * (s.sampling.warmup + s.sampling.samples as f64 * s.sampling.interval);
+    let per_case = seeds(budget).0;
+    if budget == Budget::Full && work <= CHEAP_WORK {
+        MANY * per_case
+    } else {
+        per_case
+    }
+}
+
 /// One shipped scene's golden p-values under a change of seed.
 pub struct GoldenRow {
     pub stem: String,
@@ -337,7 +374,7 @@ fn golden_seeds(seeds: usize) -> impl Iterator<Item = u64> {
 /// warm-up of a3.
 pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Halt> {
     let start = lab.seconds();
-    let (per_case, per_golden) = seeds(budget);
+    let per_golden = seeds(budget).1;
     let cases = cases();
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let stems = golden_stems(&root.join("scenes"))?;
@@ -354,7 +391,7 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
     let warmups = warmup_scenes(budget);
     // Every scene in one batch: one round of a sharded report; each run group once.
     let groups: Vec<usize> = (0..cases.len()).filter(|&k| run_group(&cases, k) == k).collect();
-    let mut scenes: Vec<Scene> = groups.iter().flat_map(|&k| scenes_of(k, &cases[k], per_case)).collect();
+    let mut scenes: Vec<Scene> = groups.iter().flat_map(|&k| scenes_of(k, &cases[k], case_seeds(&cases[k], budget))).collect();
     for (_, s, _, _) in &goldens {
         scenes.extend(golden_seeds(per_golden).map(|seed| Scene { seed, ..s.clone() }));
     }
@@ -365,7 +402,7 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
         .iter()
         .flat_map(|&g| {
             let reads = (0..cases.len()).any(|k| run_group(&cases, k) == g && cases[k].measure.reads_histogram());
-            vec![reads; scenes_of(g, &cases[g], per_case).len()]
+            vec![reads; scenes_of(g, &cases[g], case_seeds(&cases[g], budget)).len()]
         })
         .collect();
     let trim = |k: usize, r: &mut Report| {
@@ -378,7 +415,7 @@ pub fn write_report(lab: &mut Lab, budget: Budget, out: &Path) -> Result<(), Hal
     let mut results = lab.try_runs_trimmed(&scenes, &trim)?.into_iter().map(|(r, _)| r.ok());
     lab.ready_to_write()?;
     let group_reports: Vec<(usize, Vec<Option<Report>>)> =
-        groups.iter().map(|&g| (g, results.by_ref().take(scenes_of(g, &cases[g], per_case).len()).collect())).collect();
+        groups.iter().map(|&g| (g, results.by_ref().take(scenes_of(g, &cases[g], case_seeds(&cases[g], budget)).len()).collect())).collect();
     let rows: Vec<Row> = cases
         .iter()
         .enumerate()
@@ -453,7 +490,7 @@ fn document(budget: Budget, out: &Path, rows: &[Row], goldens: &[GoldenRow], cau
     let _ = writeln!(md, "Regenerate with `cargo run --release -- report coverage --budget {} --out {}` ({seconds:.0} s on 2 cores). The method is in `src/studies/coverage.rs`.\n", budget.name(), out.display());
     let _ = writeln!(
         md,
-        "Each estimator runs at many independent seeds on a cheap scene; each seed's value and reported error are those the audit's measures compute. \
+        "Each estimator runs at many independent seeds on a cheap scene (at the full budget 100, and 400 where a seed costs at most 2.5·10⁶ particle collisions, so that the 99 % criterion is read from more than one miss: `coverage::case_seeds`); each seed's value and reported error are those the audit's measures compute. \
          *scatter/error* is the seeds' standard deviation over the root mean square of their errors, ± its uncertainty ratio/√(2(n − 1)); \
          *within 1σ / 3σ* the share of seeds whose interval holds the truth (the exact value where one is given, else the mean of the other seeds, whose error enters the interval; \
          a calibrated Gaussian error gives 68.3 % and 99.7 %; *misses (t)*: the seeds outside 3σ, and in brackets the number a Student-t error of each seed's degrees of freedom would give, Σ 2T_ν(−3); \
@@ -538,6 +575,25 @@ fn document(budget: Budget, out: &Path, rows: &[Row], goldens: &[GoldenRow], cau
         let (a3, a2) = (r.observables["a3"], r.observables["a2"]);
         let diff = last.map(|l| format!("{:+.5} ± {:.5}", a3.mean - l.mean, (a3.stderr * a3.stderr + l.stderr * l.stderr).sqrt())).unwrap_or_default();
         let _ = writeln!(md, "| {w} | {:.5} ± {:.5} | {diff} | {:.5} ± {:.5} |", a3.mean, a3.stderr, a2.mean, a2.stderr);
+    }
+    // The verdict of the table: the largest departure from the longest warm-up.
+    let departures: Vec<(f64, f64)> = match last {
+        Some(l) => warm
+            .iter()
+            .filter_map(|(w, r)| {
+                let a3 = r.as_ref()?.observables["a3"];
+                let se = (a3.stderr * a3.stderr + l.stderr * l.stderr).sqrt();
+                (se > 0.0).then(|| (*w, (a3.mean - l.mean) / se))
+            })
+            .collect(),
+        None => Vec::new(),
+    };
+    if let Some(&(w, z)) = departures.iter().take(departures.len().saturating_sub(1)).max_by(|a, b| a.1.abs().total_cmp(&b.1.abs())) {
+        let _ = writeln!(
+            md,
+            "\nThe largest departure from the longest warm-up is {z:+.1}σ (warm-up {w}): {}.",
+            if z.abs() <= 3.0 { "no warm-up effect is resolved, and the scene's warm-up stands" } else { "**a warm-up effect**: the scene needs a longer warm-up" }
+        );
     }
     md
 }
