@@ -114,9 +114,9 @@ fn main() {
     println!("reference per round (mean of the runs around it): {}", references.iter().map(|r| format!("{:.3}", r / 1e6)).collect::<Vec<_>>().join(", ") + "·10⁶ collisions/s");
     for (k, n) in [10_000, 100_000, 1_000_000, 10_000_000].iter().enumerate() {
         let ratios = rounds.iter().map(|(r, m)| m.white_noise[k].1 / r).collect();
-        println!("ratio, 2D white noise, N = {n:>8}: {}  (target at N = 10⁵: ≥ 5×)", spread(ratios));
+        println!("ratio, 2D white noise, N = {n:>8}: {}  (#13's retired target at N = 10⁵: 5×; must not regress)", spread(ratios));
     }
-    println!("ratio, 1D free cooling (N = 10⁵) to the reference's 2D rate: {}  (target ≥ 10×)", spread(rounds.iter().map(|(r, m)| m.cooling / r).collect()));
+    println!("ratio, 1D free cooling (N = 10⁵) to the reference's 2D rate: {}  (#13's retired target: 10×)", spread(rounds.iter().map(|(r, m)| m.cooling / r).collect()));
     println!("2 replicas on 2 threads against one: {}  (target ≥ 1.8×)", spread(rounds.iter().map(|(_, m)| m.two / m.one).collect()));
-    println!("cost per collision at N = 10⁷ against N = 10⁴: {}  (target ≤ 1.5×)", spread(rounds.iter().map(|(_, m)| m.white_noise[0].1 / m.white_noise[3].1).collect()));
+    println!("cost per collision at N = 10⁷ against N = 10⁴: {}  (#13's retired target: 1.5×)", spread(rounds.iter().map(|(_, m)| m.white_noise[0].1 / m.white_noise[3].1).collect()));
 }
