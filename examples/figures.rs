@@ -107,7 +107,7 @@ fn describe(rel: &str) -> Result<(String, String), String> {
         ("-pcx-log", "P(c_x) of the check's runs on a log axis, with the Gaussian and the ν = 3/2 stretched exponential"),
         ("-pcx-linear", "P(c_x) of the check's runs on a linear scale, with both references"),
         ("-mu", "the collision-weighted μ(α) of the check's runs on log–log axes, with the α⁻³ line"),
-        ("-sweep", "the measured observable against the swept key, with the theory where there is one (for a crossing: its fit, the level crossed where it is not 0, and the crossing with its 95 % band; for a2 or the kurtosis against α, every quoted Sonine order)"),
+        ("-sweep", "the measured observable against the swept key, with the theory where there is one (for a crossing: its fit, the level crossed where it is not 0, and the crossing with its 95 % band; for a2 or the kurtosis against α, every quoted Sonine order; for an extrapolation to 0, its fitted line and the value at 0 with its error)"),
     ]
     .into_iter()
     .find(|(suffix, _)| stem.ends_with(suffix))

@@ -148,7 +148,8 @@ fn distributions(
 /// axis through 0 draws), the crossing with its 95 % band, and, for a2 or the
 /// kurtosis of smooth particles with constant α against α, every Sonine order the
 /// reports quote (`theory::sonine::a2_orders`). A key or observable spanning
-/// decades goes on a log axis.
+/// decades goes on a log axis. An extrapolation to 0 shows its fitted line and the
+/// value at 0 with its error.
 #[allow(clippy::too_many_arguments)]
 fn sweep_figure(path: &Path, title: &str, key: &str, observable: &str, values: &[f64], measure: &crate::audit::measure::Measure, check: &CheckResult, runs: &Runs) -> Result<(), String> {
     use crate::audit::measure::{FitKind, Measure};
@@ -170,7 +171,9 @@ fn sweep_figure(path: &Path, title: &str, key: &str, observable: &str, values: &
     let measured: Vec<(f64, f64)> = points.iter().map(|p| (p.0, p.1)).collect();
     let error: Vec<f64> = points.iter().map(|p| p.2).collect();
     let (lo, hi) = (values.iter().copied().fold(f64::INFINITY, f64::min), values.iter().copied().fold(f64::NEG_INFINITY, f64::max));
-    let x_axis = Axis::for_values(key, values);
+    // An extrapolation to 0 is drawn to 0, on a linear axis.
+    let extrapolated = matches!(measure, Measure::Extrapolated { of } if matches!(of.as_ref(), Measure::Observable { name } if name == observable));
+    let x_axis = if extrapolated { Axis::linear(key) } else { Axis::for_values(key, values) };
     let y_axis = Axis::for_values(observable, &measured.iter().map(|p| p.1).collect::<Vec<_>>());
     let grid = x_axis.grid(lo, hi, 40);
     let mut series = vec![Series::measured("DSMC", measured.clone(), error.clone(), 0)];
@@ -210,6 +213,21 @@ fn sweep_figure(path: &Path, title: &str, key: &str, observable: &str, values: &
             }
             let (m, se) = (v.value.mean, v.value.stderr);
             series.push(Series::x_band(format!("crossing at {} (band: 95 %)", with_error(Some(m), Some(se))), m, m - 1.96 * se, m + 1.96 * se, 1));
+        }
+    }
+    if let (true, Some(v)) = (extrapolated, check.values.first()) {
+        if measured.len() >= 2 && v.value.mean.is_finite() && v.value.stderr.is_finite() {
+            // The measure's own fit: a straight line through the points, weighted by
+            // their errors, whose value at 0 is the extrapolation.
+            let (x, y): (Vec<f64>, Vec<f64>) = measured.iter().copied().unzip();
+            let f = crate::observe::fit::linear_fit(&x, &y, &error, 0.0);
+            series.push(Series::curve("linear fit", x_axis.grid(0.0, hi, 40).into_iter().map(|g| (g, f.at(g).0)).collect(), 1, Dash::Dotted));
+            series.push(Series::measured(
+                format!("{key} → 0: {}", with_error(Some(v.value.mean), Some(v.value.stderr))),
+                vec![(0.0, v.value.mean)],
+                vec![v.value.stderr],
+                1,
+            ));
         }
     }
     plot(path, title, x_axis, y_axis, &series)
