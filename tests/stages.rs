@@ -77,6 +77,14 @@ fn repeated_looks_keep_the_rate_of_wrong_decisions() {
     }
 }
 
+/// The scene of the real-run tests: a small 1D thermostat, cheap at every stage.
+const SMALL_THERMOSTAT: &str = r#"dimension = 1
+particles = 100
+replicas = 2
+collision = { rule = "constant", alpha = 0.8 }
+forcing = { kind = "white-noise", strength = 1.0 }
+sampling = { warmup = 10.0, samples = 40, interval = 1.0, bins = 10 }"#;
+
 /// A claims directory with one claim per seed: the dissipation rate of a small 1D
 /// thermostat minus its exact value d·D(1 − 1/N) (theory), criterion `below = 0`
 /// at k = 2, so the truth sits on the boundary and every decision is wrong.
@@ -97,12 +105,7 @@ why = "the exact value is on the boundary: any decision is wrong"
 first = ["seed={seed}"]
 
 [check.scene]
-dimension = 1
-particles = 100
-replicas = 2
-collision = {{ rule = "constant", alpha = 0.8 }}
-forcing = {{ kind = "white-noise", strength = 1.0 }}
-sampling = {{ warmup = 10.0, samples = 40, interval = 1.0, bins = 10 }}
+{SMALL_THERMOSTAT}
 "#,
             seed = 1 + 1000 * s
         );
@@ -163,12 +166,7 @@ fn a_stage_is_the_run_with_its_replicas() {
 /// `check_2_readings` (reading "b" exists where it is named).
 fn moot_claim(dir: &std::path::Path, check_2_readings: &str) {
     std::fs::create_dir_all(dir).unwrap();
-    let scene = r#"dimension = 1
-particles = 100
-replicas = 2
-collision = { rule = "constant", alpha = 0.8 }
-forcing = { kind = "white-noise", strength = 1.0 }
-sampling = { warmup = 10.0, samples = 40, interval = 1.0, bins = 10 }"#;
+    let scene = SMALL_THERMOSTAT;
     let text = format!(
         r#"id = "moot"
 claim = 1
