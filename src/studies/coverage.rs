@@ -346,7 +346,7 @@ const MANY: usize = 4;
 pub fn case_seeds(c: &Case, budget: Budget) -> usize {
     let s = &c.scene;
     let points = c.sweep.as_ref().map_or(1, |(_, v)| v.len());
-    let work = (s.particles * s.replicas * points) as f64 * (s.sampling.warmup + s.sampling.samples as f64 * s.sampling.interval);
+    let work = (s.particles * s.replicas * points) as f64 * s.collisions_per_particle();
     let per_case = seeds(budget).0;
     if budget == Budget::Full && work <= CHEAP_WORK {
         MANY * per_case
