@@ -162,11 +162,10 @@ fn a_stage_is_the_run_with_its_replicas() {
 
 /// A claim of one or two readings on the small thermostat: check 1 (reading "a") is
 /// contradicted within a few stages (the dissipation rate's deviation from its
-/// exact value, 0, must exceed 1); check 2 can never be decided (inside ±1e-9). Check 2 belongs to
-/// `check_2_readings` (reading "b" exists where it is named).
+/// exact value, 0, must exceed 1); check 2 can never be decided (inside ±1e-9) and
+/// belongs to `check_2_readings` (reading "b" exists where it is named).
 fn moot_claim(dir: &std::path::Path, check_2_readings: &str) {
     std::fs::create_dir_all(dir).unwrap();
-    let scene = SMALL_THERMOSTAT;
     let text = format!(
         r#"id = "moot"
 claim = 1
@@ -186,7 +185,7 @@ criterion = {{ above = 1.0, k = 2 }}
 why = "decided early"
 first = ["seed=3"]
 [check.scene]
-{scene}
+{SMALL_THERMOSTAT}
 
 [[check]]
 readings = {check_2_readings}
@@ -196,7 +195,7 @@ criterion = {{ inside = [-1e-9, 1e-9], k = 2 }}
 why = "undecidable"
 first = ["seed=7"]
 [check.scene]
-{scene}
+{SMALL_THERMOSTAT}
 "#,
         reading_b = if check_2_readings.contains("\"b\"") { "[[reading]]\nname = \"b\"\nwhy = \"check 2 alone\"\n" } else { "" }
     );
